@@ -1,0 +1,93 @@
+# libmpm - root Makefile. `make` builds the library, `make test` runs every test,
+# `make play` runs the game. `make deps` installs what the build needs (Debian
+# packages and the project venv) and is run automatically when something is missing.
+
+CC      ?= cc
+PREFIX  ?= /usr/local
+BUILD   := build
+VENV    := .venv
+PY      := $(VENV)/bin/python
+
+# Library flags: strict C99, no -ffast-math (it removes the NaN checks the step relies on).
+WARN    := -std=c99 -Wall -Wextra -Wpedantic
+OPT     ?= -O3
+ARCH    ?= $(shell $(CC) -march=native -E -x c /dev/null >/dev/null 2>&1 && echo -march=native)
+CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
+LDLIBS_LIB := -fopenmp -lm
+
+LIB_SRC := $(wildcard libmpm/src/*.c)
+LIB_OBJ := $(patsubst libmpm/src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+LIB_A   := $(BUILD)/libmpm.a
+LIB_SO  := $(BUILD)/libmpm.so
+PC      := $(BUILD)/libmpm.pc
+INCLUDE := libmpm/include
+
+.PHONY: all lib deps deps-check test test-c examples install clean play bench
+all: lib
+lib: $(LIB_A) $(LIB_SO) $(PC)
+
+$(BUILD)/obj/%.o: libmpm/src/%.c libmpm/include/mpm.h $(wildcard libmpm/src/*.h) | $(BUILD)/obj
+	$(CC) $(CFLAGS_LIB) -c $< -o $@
+
+$(BUILD)/obj:
+	mkdir -p $@
+
+$(LIB_A): $(LIB_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(LIB_SO): $(LIB_OBJ)
+	$(CC) -shared -o $@ $^ $(LDLIBS_LIB)
+
+$(PC): Makefile | $(BUILD)/obj
+	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: 0.1.0\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n' '$(PREFIX)' > $@
+
+install: lib
+	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include
+	install -m 644 $(LIB_A) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 libmpm/include/mpm.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(PC) $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+
+# ---- dependencies ---------------------------------------------------------
+DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev
+deps: $(VENV)/.ok deps-check
+deps-check:
+	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+$(VENV)/.ok: bindings/requirements-dev.txt
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r bindings/requirements-dev.txt
+	touch $@
+
+# ---- C tests (Check) ------------------------------------------------------
+CHECK_CFLAGS = $(WARN) -O2 -fopenmp -I$(INCLUDE) -Ilibmpm/src $(shell pkg-config --cflags check 2>/dev/null)
+CHECK_LIBS   = $(shell pkg-config --libs check 2>/dev/null) -fopenmp -lm
+TEST_SRC := $(wildcard tests/c/*.c)
+$(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
+	$(CC) $(CHECK_CFLAGS) $(TEST_SRC) $(LIB_A) $(CHECK_LIBS) -o $@
+
+# CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
+# parent, so Check runs every test in-process (each test creates its own world).
+test-c: $(BUILD)/test_mpm
+	CK_FORK=no $(BUILD)/test_mpm
+
+test: deps lib test-c
+	@echo "all test suites passed"
+
+# ---- examples -------------------------------------------------------------
+EXAMPLES := $(BUILD)/dam_break
+$(BUILD)/dam_break: examples/dam_break.c $(LIB_A)
+	$(CC) $(WARN) -O2 -I$(INCLUDE) $< $(LIB_A) -fopenmp -lm -o $@
+examples: $(EXAMPLES)
+
+-include bindings/bindings.mk
+-include game/game.mk
+-include bench/bench.mk
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,246 @@
+/*
+ * libmpm - 2D MLS-MPM (moving least squares material point method) in C99.
+ *
+ * The one public header. Units are SI throughout: metres, seconds, kilograms,
+ * pascals. A world is a rectangle [0, width*cell] x [0, height*cell] metres,
+ * y pointing up; the outermost ring of cells is always solid.
+ *
+ * Conventions (after Box2D v3):
+ *   - opaque handles, a *_default() constructor for every definition struct;
+ *   - every call that can fail returns an mpmStatus (0 = MPM_OK) or a count
+ *     >= 0, and a negative mpmStatus on error;
+ *   - a call that fails changes nothing, and mpm_world_last_error() says why;
+ *   - no global mutable state: worlds are independent and may be used from
+ *     different threads at once (one thread per world at a time).
+ *
+ * The algorithm is MLS-MPM (Hu et al. 2018) with quadratic B-splines; see
+ * libmpm/src/step.c for the four stages of a substep.
+ */
+#ifndef MPM_H
+#define MPM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32) && defined(MPM_BUILD_SHARED)
+#define MPM_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define MPM_API __attribute__((visibility("default")))
+#else
+#define MPM_API
+#endif
+
+#define MPM_VERSION_MAJOR 0
+#define MPM_VERSION_MINOR 1
+#define MPM_VERSION_PATCH 0
+
+/** Number of material slots in a world (material ids are 0 .. MPM_MAX_MATERIALS-1). */
+#define MPM_MAX_MATERIALS 16
+/** Material mask selecting every material: bit i selects material id i. */
+#define MPM_MASK_ALL 0xFFFFFFFFu
+/** Solid tag of the domain border ring; edits never change border cells. */
+#define MPM_SOLID_BORDER 31
+/** Solid tag mask selecting every tag: bit t selects cells whose tag is t (0 = empty). */
+#define MPM_SOLID_ANY 0xFFFFFFFFu
+
+/** Status codes. Negative values are errors. */
+typedef enum mpmStatus {
+    MPM_OK = 0,
+    MPM_ERR_NULL = -1,          /**< a required pointer argument was NULL */
+    MPM_ERR_INVALID = -2,       /**< a value was NaN, Inf, negative, zero or out of its range */
+    MPM_ERR_OUT_OF_DOMAIN = -3, /**< a point lies outside the domain interior or inside a solid cell */
+    MPM_ERR_CAPACITY = -4,      /**< the particle capacity (or a caller buffer) is too small */
+    MPM_ERR_MATERIAL = -5,      /**< unknown or unset material id */
+    MPM_ERR_NOMEM = -6,         /**< memory allocation failed */
+    MPM_ERR_UNSTABLE = -7       /**< the step could not keep the state finite; see last error */
+} mpmStatus;
+
+/** Constitutive models. */
+typedef enum mpmModel {
+    MPM_MODEL_NONE = 0,    /**< slot unused */
+    MPM_MODEL_FLUID = 1,   /**< weakly compressible fluid: tracks the volume ratio J only */
+    MPM_MODEL_ELASTIC = 2, /**< fixed-corotated hyperelastic solid (jelly) */
+    MPM_MODEL_SNOW = 3,    /**< fixed-corotated with Stomakhin et al. 2013 plasticity */
+    MPM_MODEL_SAND = 4     /**< Drucker-Prager elastoplasticity, Klar et al. 2016 */
+} mpmModel;
+
+/** Grid boundary condition applied at solid cells (and the border). */
+typedef enum mpmBoundary {
+    MPM_BOUNDARY_SLIP = 0,    /**< remove the normal velocity, keep the tangential */
+    MPM_BOUNDARY_STICKY = 1,  /**< velocity set to zero */
+    MPM_BOUNDARY_SEPARATE = 2 /**< remove only velocity into the wall; Coulomb friction on the rest */
+} mpmBoundary;
+
+/** Parameters of one material. Fields a model does not use are ignored. */
+typedef struct mpmMaterialDef {
+    mpmModel model;        /**< constitutive model */
+    float density;         /**< rest density, kg/m^2 (2D) */
+    float youngs_modulus;  /**< E, Pa (ELASTIC, SNOW, SAND) */
+    float poisson_ratio;   /**< nu, in [0, 0.5) (ELASTIC, SNOW, SAND) */
+    float bulk_modulus;    /**< K, Pa (FLUID) */
+    float viscosity;       /**< dynamic viscosity, Pa s (FLUID; 0 = inviscid) */
+    float critical_compression; /**< theta_c (SNOW), e.g. 2.5e-2 */
+    float critical_stretch;     /**< theta_s (SNOW), e.g. 7.5e-3 */
+    float hardening;       /**< xi (SNOW), e.g. 10 */
+    float plastic_j_min;   /**< lower clamp of the plastic volume ratio Jp (SNOW), bounds hardening */
+    float plastic_j_max;   /**< upper clamp of Jp (SNOW) */
+    float friction_angle;  /**< phi, degrees (SAND), in [0, 90) */
+    float cohesion;        /**< c, Pa (SAND; 0 = cohesionless) */
+    float wall_friction;   /**< Coulomb friction coefficient against solids (MPM_BOUNDARY_SEPARATE), >= 0 */
+} mpmMaterialDef;
+
+/** Preset: water, rho 1000, K 2e5 Pa (sound speed ~14 m/s: weakly compressible). */
+MPM_API mpmMaterialDef mpm_material_water(void);
+/** Preset: dry sand, rho 1600, E 3.5e5 Pa, nu 0.3, friction angle 30 degrees, wall friction 0.6. */
+MPM_API mpmMaterialDef mpm_material_sand(void);
+/** Preset: jelly, rho 1000, E 1e5 Pa, nu 0.3. */
+MPM_API mpmMaterialDef mpm_material_jelly(void);
+/** Preset: snow, rho 400, E 1.4e5 Pa, nu 0.2, theta_c 2.5e-2, theta_s 7.5e-3, xi 10. */
+MPM_API mpmMaterialDef mpm_material_snow(void);
+
+/** Everything needed to create a world. */
+typedef struct mpmWorldDef {
+    int grid_width;        /**< cells along x, >= 8 */
+    int grid_height;       /**< cells along y, >= 8 */
+    float cell_size;       /**< dx, metres, > 0 */
+    float gravity[2];      /**< m/s^2 */
+    int capacity;          /**< most particles the world can hold, > 0 */
+    float cfl;             /**< CFL number in (0, 1]: substep = cfl * dx / (speed + wave speed) */
+    float max_substep;     /**< upper bound on a substep, s (> 0) */
+    int max_substeps;      /**< most substeps one mpm_world_step may take, > 0 */
+    int threads;           /**< OpenMP threads for this world; 0 = OpenMP default */
+    mpmBoundary boundary;  /**< boundary condition at solid cells */
+    float friction;        /**< friction added to every material's wall_friction (SEPARATE boundary), >= 0 */
+    uint32_t seed;         /**< seed of the jitter used by the fill calls */
+    mpmMaterialDef materials[MPM_MAX_MATERIALS]; /**< material table, indexed by material id */
+} mpmWorldDef;
+
+/** Material ids of the default table of mpm_world_default(). */
+enum { MPM_WATER = 0, MPM_SAND = 1, MPM_JELLY = 2, MPM_SNOW = 3 };
+
+/** Defaults: 128x128 cells of 1/128 m, g = (0, -9.81), capacity 1<<16, CFL 0.5,
+ *  max substep 1e-3 s, 100000 max substeps, separate boundary with friction 0,
+ *  materials 0..3 = water, sand, jelly, snow presets, the rest unused. */
+MPM_API mpmWorldDef mpm_world_default(void);
+
+/** Opaque world handle. */
+typedef struct mpmWorld mpmWorld;
+
+/** Statistics of a world, refreshed by every call that changes particles. */
+typedef struct mpmStats {
+    int particle_count;    /**< particles in the world */
+    int substeps;          /**< substeps taken by the last mpm_world_step */
+    long long total_substeps; /**< substeps taken since creation */
+    double time;           /**< simulated time since creation, s */
+    float last_substep;    /**< size of the last substep, s */
+    float max_speed;       /**< largest particle speed, m/s */
+    double kinetic_energy; /**< sum of m v^2 / 2 over particles (translational), J per metre of depth */
+    double total_mass;     /**< sum of particle masses, kg per metre of depth */
+    float min_j;           /**< smallest volume ratio J = det F (or the fluid J) */
+    float max_j;           /**< largest volume ratio J */
+} mpmStats;
+
+/** Library version as "major.minor.patch". Never fails. */
+MPM_API const char *mpm_version(void);
+/** Short English name of a status code (e.g. "invalid argument"). Never fails. */
+MPM_API const char *mpm_status_string(int status);
+
+/** Create a world from def; *out receives the handle. Returns MPM_OK or an error (then *out = NULL). */
+MPM_API int mpm_world_create(const mpmWorldDef *def, mpmWorld **out);
+/** Free a world and everything it owns. NULL is ignored. */
+MPM_API void mpm_world_destroy(mpmWorld *world);
+/** Message describing the last error on this world ("" if none). Valid until the next call on it. */
+MPM_API const char *mpm_world_last_error(const mpmWorld *world);
+/** Copy the definition the world runs with (materials included) into *out. */
+MPM_API int mpm_world_get_def(const mpmWorld *world, mpmWorldDef *out);
+/** Replace the parameters of material slot id (0..15). A slot in use by particles must keep its model. */
+MPM_API int mpm_world_set_material(mpmWorld *world, int id, const mpmMaterialDef *material);
+/** Set gravity, m/s^2. */
+MPM_API int mpm_world_set_gravity(mpmWorld *world, float gx, float gy);
+
+/** Advance the world by dt seconds (> 0), in as many substeps as stability needs.
+ *  An empty world only advances its clock (0 substeps).
+ *  Returns the number of substeps taken or a negative status; MPM_ERR_UNSTABLE
+ *  means the state stayed finite but a check failed (named in the last error). */
+MPM_API int mpm_world_step(mpmWorld *world, float dt);
+/** Size of the next substep the stability bound allows, s. */
+MPM_API float mpm_world_stable_substep(const mpmWorld *world);
+/** Copy the world statistics into *out. */
+MPM_API int mpm_world_get_stats(const mpmWorld *world, mpmStats *out);
+/** 64-bit FNV-1a hash of the particle state (positions, velocities, C, F, J, materials), for replays. */
+MPM_API uint64_t mpm_world_hash(const mpmWorld *world);
+
+/** Add count particles of one material at xy (count*2 floats, metres), with velocities vxy
+ *  (count*2 floats, m/s) or at rest if vxy is NULL. Each particle gets the volume of
+ *  one cell / 4 (4 particles per cell is the rest density). All or nothing: returns
+ *  count or an error. */
+MPM_API int mpm_particles_add(mpmWorld *world, int material, int count, const float *xy, const float *vxy);
+/** Like mpm_particles_add with an explicit per-particle volume, m^2 (> 0). */
+MPM_API int mpm_particles_add_with_volume(mpmWorld *world, int material, int count, const float *xy,
+                                          const float *vxy, float volume);
+/** Fill the rectangle [x0,x1] x [y0,y1] (metres) with particles, per_cell per cell (1..64),
+ *  jittered within sub-cells by the world seed and the call's seed, at velocity (vx, vy).
+ *  Points in solid cells are skipped. Returns the number added or an error. */
+MPM_API int mpm_particles_fill_rect(mpmWorld *world, int material, float x0, float y0, float x1, float y1,
+                                    int per_cell, float vx, float vy, uint32_t seed);
+/** Fill the disk of centre (cx, cy) and radius r (metres) like mpm_particles_fill_rect. */
+MPM_API int mpm_particles_fill_circle(mpmWorld *world, int material, float cx, float cy, float r,
+                                      int per_cell, float vx, float vy, uint32_t seed);
+/** Remove particles whose material is in mask and position in the disk. Returns how many. */
+MPM_API int mpm_particles_erase_circle(mpmWorld *world, float cx, float cy, float r, uint32_t mask);
+/** Remove particles whose material is in mask and position in [x0,x1] x [y0,y1]. Returns how many. */
+MPM_API int mpm_particles_erase_rect(mpmWorld *world, float x0, float y0, float x1, float y1, uint32_t mask);
+/** Change the material of particles of mask inside the disk to material (same model keeps its state;
+ *  otherwise the deformation restarts from J). Returns how many changed. */
+MPM_API int mpm_particles_convert_circle(mpmWorld *world, float cx, float cy, float r, uint32_t mask,
+                                         int material);
+/** Like mpm_particles_convert_circle over the rectangle [x0,x1] x [y0,y1]. */
+MPM_API int mpm_particles_convert_rect(mpmWorld *world, float x0, float y0, float x1, float y1,
+                                       uint32_t mask, int material);
+
+/** Number of particles whose material is in mask. */
+MPM_API int mpm_particles_count(const mpmWorld *world, uint32_t mask);
+/** Number of particles of mask inside [x0,x1] x [y0,y1] (metres), e.g. for goal detection. */
+MPM_API int mpm_particles_count_in_rect(const mpmWorld *world, float x0, float y0, float x1, float y1,
+                                        uint32_t mask);
+/** Number of particles of mask inside the disk of centre (cx, cy), radius r (metres). */
+MPM_API int mpm_particles_count_in_circle(const mpmWorld *world, float cx, float cy, float r, uint32_t mask);
+/** Copy positions (2 floats each, metres) of all particles into out (room for max particles).
+ *  Returns the particle count, or MPM_ERR_CAPACITY if max is too small. */
+MPM_API int mpm_particles_get_positions(const mpmWorld *world, float *out, int max);
+/** Copy velocities (2 floats each, m/s) like mpm_particles_get_positions. */
+MPM_API int mpm_particles_get_velocities(const mpmWorld *world, float *out, int max);
+/** Copy material ids (one byte each) like mpm_particles_get_positions. */
+MPM_API int mpm_particles_get_materials(const mpmWorld *world, uint8_t *out, int max);
+/** Copy volume ratios J (det F, or the fluid J) like mpm_particles_get_positions. */
+MPM_API int mpm_particles_get_j(const mpmWorld *world, float *out, int max);
+/** Copy deformation gradients (4 floats each, row-major F00 F01 F10 F11; identity for fluids). */
+MPM_API int mpm_particles_get_deformation(const mpmWorld *world, float *out, int max);
+
+/** Splat the mass of particles of mask onto cells (quadratic B-spline, kg per cell) into out,
+ *  grid_width*grid_height floats, row-major from the bottom row (index = y*width + x). */
+MPM_API int mpm_grid_mass(const mpmWorld *world, uint32_t mask, float *out, size_t count);
+
+/** Set solid cells whose centre lies in [x0,x1] x [y0,y1] (metres) to tag (0 = clear,
+ *  1..30 = solid with a caller-chosen tag), changing only cells whose current tag t has
+ *  bit (1u << t) in where. Particles inside cells that become solid are removed.
+ *  Border cells never change. Returns the number of cells changed. */
+MPM_API int mpm_solid_set_rect(mpmWorld *world, float x0, float y0, float x1, float y1, int tag, uint32_t where);
+/** Like mpm_solid_set_rect over the cells whose centre lies in the disk. */
+MPM_API int mpm_solid_set_circle(mpmWorld *world, float cx, float cy, float r, int tag, uint32_t where);
+/** Replace the whole solid map (grid_width*grid_height tags, row-major from the bottom row;
+ *  border cells are ignored). Returns MPM_OK. */
+MPM_API int mpm_solid_set_map(mpmWorld *world, const uint8_t *tags, size_t count);
+/** Copy the solid map (tags, MPM_SOLID_BORDER on the border) into out. */
+MPM_API int mpm_solid_get_map(const mpmWorld *world, uint8_t *out, size_t count);
+/** Tag of the cell containing (x, y) metres, or a negative status if outside the domain. */
+MPM_API int mpm_solid_get(const mpmWorld *world, float x, float y);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MPM_H */

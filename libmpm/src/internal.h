@@ -1,0 +1,118 @@
+/* Internal types of libmpm: the world, its particle store and grid. Not installed. */
+#ifndef MPM_INTERNAL_H
+#define MPM_INTERNAL_H
+
+#include "mpm.h"
+#include <stdarg.h>
+
+/* Particles are stored as structure-of-arrays so each pass streams only the
+ * fields it needs (a fluid never touches F). */
+typedef struct mpmParticles {
+    int count, capacity;
+    double *x, *y;         /* position, m: double, so that long flights accumulate no
+                            * float rounding bias (x += dt v in float drifts ~1e-5) */
+    float *vx, *vy;        /* velocity, m/s */
+    float *c00, *c01, *c10, *c11; /* APIC/MLS affine velocity field C, 1/s */
+    float *f00, *f01, *f10, *f11; /* deformation gradient F (identity for fluids) */
+    float *j;              /* fluid: volume ratio J; snow: plastic Jp; others: det F (cache) */
+    float *vol;            /* rest volume, m^2 */
+    uint8_t *mat;          /* material id */
+} mpmParticles;
+
+/* Grid node (i, j) sits at the centre of cell (i, j): ((i+0.5) dx, (j+0.5) dx). */
+typedef struct mpmGridNode {
+    float m, px, py; /* mass, then momentum (P2G) or velocity (after the grid update) */
+    float mu;        /* mass-weighted wall friction coefficient (sum of w m mu_material) */
+} mpmGridNode;
+
+/* Lame parameters and derived constants of one material slot, cached at set time. */
+typedef struct mpmMaterialCache {
+    float mu, lambda;      /* Lame parameters, Pa */
+    float wave_speed;      /* P-wave speed sqrt((lambda + 2 mu)/rho), m/s, before hardening */
+    float dp_alpha;        /* Drucker-Prager slope (SAND) */
+    float dp_k;            /* Drucker-Prager cohesion term (SAND), Pa */
+} mpmMaterialCache;
+
+/* Band of block rows used for the deterministic colored scatter of P2G. */
+#define MPM_BAND 8
+
+struct mpmWorld {
+    mpmWorldDef def;
+    mpmMaterialCache cache[MPM_MAX_MATERIALS];
+    int nx, ny;            /* grid size in cells (= nodes) */
+    float dx, inv_dx;
+    mpmParticles p;
+    mpmGridNode *grid;     /* nx*ny nodes */
+    uint8_t *solid;        /* nx*ny tags, 0 = empty */
+    float *normal;         /* 2*nx*ny outward wall normals at solid nodes (0 if none) */
+    /* scatter order: particles are kept sorted by band; band_start[b]..band_start[b+1] */
+    int nbands, nbx;       /* bands (block rows) and blocks per band */
+    int *band_start;       /* nbands + 1 offsets into the particle arrays */
+    int *block_count;      /* nbands * nbx + 1, scratch of the counting sort */
+    int *key;              /* block key of each particle, capacity */
+    int *perm;             /* scratch for the sort, capacity */
+    double *scratch;       /* scratch for the sort, capacity doubles */
+    float drift;           /* largest displacement since the last sort, cells */
+    mpmStats stats;
+    char error[256];
+};
+
+/* ---- error reporting ---- */
+int mpm__fail(mpmWorld *w, int status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+void mpm__ok(mpmWorld *w);
+
+/* ---- materials.c ---- */
+int mpm__material_check(const mpmMaterialDef *m, char *why, size_t n);
+void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c);
+/* Kirchhoff stress tau = P F^T of particle i (row-major 2x2), and the plastic
+ * return mapping after F is updated. Both dispatch on the model. */
+void mpm__stress(const mpmWorld *w, int i, float tau[4]);
+int mpm__plasticity(const mpmWorld *w, int i);
+float mpm__wave_speed(const mpmWorld *w, int i);
+
+/* ---- particles.c ---- */
+void mpm__particles_remove(mpmWorld *w, const uint8_t *kill);
+void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y, float vx, float vy, float vol);
+void mpm__refresh_stats(mpmWorld *w);
+
+/* ---- step.c ---- */
+void mpm__sort_particles(mpmWorld *w);
+void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conservation tests */
+
+/* ---- solid.c ---- */
+void mpm__update_normals(mpmWorld *w);
+int mpm__cell_solid(const mpmWorld *w, double x, double y);
+
+/* Region predicate shared by erase, convert, count and solid edits. */
+typedef struct mpmShape {
+    int circle;
+    float x0, y0, x1, y1; /* rectangle, or centre (x0, y0) and radius x1 */
+} mpmShape;
+int mpm__shape_check(mpmWorld *w, const mpmShape *s);
+static inline int mpm__shape_contains(const mpmShape *s, float x, float y) {
+    if (s->circle) {
+        float dx = x - s->x0, dy = y - s->y0;
+        return dx * dx + dy * dy <= s->x1 * s->x1;
+    }
+    return x >= s->x0 && x <= s->x1 && y >= s->y0 && y <= s->y1;
+}
+
+/* ---- shared small maths ---- */
+static inline int mpm__finite(float v) { return v - v == 0.0f; }
+
+/* Quadratic B-spline weights (Hu et al. 2018, eq. 123 of the MPM course notes):
+ * fx is the particle position relative to the base node, in [0.5, 1.5). */
+static inline void mpm__weights(float fx, float w[3]) {
+    float a = 1.5f - fx, c = fx - 0.5f;
+    w[0] = 0.5f * a * a;
+    w[2] = 0.5f * c * c;
+    /* = 0.75 - (fx - 1)^2, written as the complement so the weights sum to 1
+     * without a rounding bias (a biased sum slowly drains momentum). */
+    w[1] = 1.0f - w[0] - w[2];
+}
+
+#endif

@@ -1,0 +1,410 @@
+/* Particle store: adding (bulk and fills), erasing, converting and queries. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- validation helpers ---------------------------------------------------- */
+
+static int check_material(mpmWorld *w, int material) {
+    if (material < 0 || material >= MPM_MAX_MATERIALS)
+        return mpm__fail(w, MPM_ERR_MATERIAL, "material id %d outside 0..%d", material, MPM_MAX_MATERIALS - 1);
+    if (w->def.materials[material].model == MPM_MODEL_NONE)
+        return mpm__fail(w, MPM_ERR_MATERIAL, "material slot %d is unused (model NONE)", material);
+    return MPM_OK;
+}
+
+/* A particle may sit anywhere in a non-solid cell; the border ring is solid,
+ * so this also keeps it in [dx, (n-1) dx). */
+static int point_free(const mpmWorld *w, double x, double y) {
+    if (!(x >= 0.0 && y >= 0.0 && x < (double)w->nx * w->dx && y < (double)w->ny * w->dx)) return 0;
+    /* the border ring is solid; as in the step, the float value must be free too */
+    return !mpm__cell_solid(w, x, y) && !mpm__cell_solid(w, (float)x, (float)y);
+}
+
+int mpm__shape_check(mpmWorld *w, const mpmShape *s) {
+    if (!mpm__finite(s->x0) || !mpm__finite(s->y0) || !mpm__finite(s->x1) || (!s->circle && !mpm__finite(s->y1)))
+        return mpm__fail(w, MPM_ERR_INVALID, "region coordinates must be finite");
+    if (s->circle && !(s->x1 > 0.0f)) return mpm__fail(w, MPM_ERR_INVALID, "radius must be > 0 (got %g)", (double)s->x1);
+    if (!s->circle && !(s->x1 > s->x0 && s->y1 > s->y0))
+        return mpm__fail(w, MPM_ERR_INVALID, "rectangle needs x0 < x1 and y0 < y1");
+    return MPM_OK;
+}
+
+/* ---- adding ------------------------------------------------------------------ */
+
+void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y, float vx, float vy, float vol) {
+    mpmParticles *p = &w->p;
+    p->x[i] = x; p->y[i] = y;
+    p->vx[i] = vx; p->vy[i] = vy;
+    p->c00[i] = p->c01[i] = p->c10[i] = p->c11[i] = 0.0f;
+    p->f00[i] = 1.0f; p->f01[i] = 0.0f; p->f10[i] = 0.0f; p->f11[i] = 1.0f;
+    p->j[i] = 1.0f;
+    p->vol[i] = vol;
+    p->mat[i] = (uint8_t)material;
+}
+
+static void after_change(mpmWorld *w) {
+    w->drift = 1e30f; /* the band order is stale: re-sort before the next scatter */
+    mpm__refresh_stats(w);
+    mpm__ok(w);
+}
+
+int mpm_particles_add_with_volume(mpmWorld *w, int material, int count, const float *xy, const float *vxy,
+                                  float volume) {
+    if (!w) return MPM_ERR_NULL;
+    int st = check_material(w, material);
+    if (st != MPM_OK) return st;
+    if (count < 0) return mpm__fail(w, MPM_ERR_INVALID, "count must be >= 0 (got %d)", count);
+    if (!mpm__finite(volume) || volume <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "volume must be finite and > 0");
+    if (count == 0) { mpm__ok(w); return 0; }
+    if (!xy) return mpm__fail(w, MPM_ERR_NULL, "positions are NULL");
+    if (count > w->p.capacity - w->p.count)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "adding %d particles to %d exceeds the capacity %d", count, w->p.count,
+                         w->p.capacity);
+    for (int k = 0; k < count; k++) {
+        float x = xy[2 * k], y = xy[2 * k + 1];
+        if (!mpm__finite(x) || !mpm__finite(y))
+            return mpm__fail(w, MPM_ERR_INVALID, "position %d is not finite", k);
+        if (!point_free(w, x, y))
+            return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "position %d (%g, %g) is outside the domain interior or in a solid cell",
+                             k, (double)x, (double)y);
+        if (vxy && (!mpm__finite(vxy[2 * k]) || !mpm__finite(vxy[2 * k + 1])))
+            return mpm__fail(w, MPM_ERR_INVALID, "velocity %d is not finite", k);
+    }
+    int base = w->p.count;
+    for (int k = 0; k < count; k++)
+        mpm__particle_init_state(w, base + k, material, xy[2 * k], xy[2 * k + 1], vxy ? vxy[2 * k] : 0.0f,
+                                 vxy ? vxy[2 * k + 1] : 0.0f, volume);
+    w->p.count += count;
+    after_change(w);
+    return count;
+}
+
+int mpm_particles_add(mpmWorld *w, int material, int count, const float *xy, const float *vxy) {
+    if (!w) return MPM_ERR_NULL;
+    return mpm_particles_add_with_volume(w, material, count, xy, vxy, 0.25f * w->dx * w->dx);
+}
+
+/* Counter-based hash (a splitmix64 finaliser): the jitter of a fill depends only
+ * on (world seed, call seed, cell, sample), so fills are reproducible and
+ * independent of call order. */
+static uint64_t mix(uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+static float unit(uint64_t h) { return (float)(h >> 40) * (1.0f / 16777216.0f); }
+
+/* Generate the fill samples of shape s; with out == NULL only count them. */
+static int fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint32_t seed, float *out) {
+    float bx0, by0, bx1, by1;
+    if (s->circle) {
+        bx0 = s->x0 - s->x1; bx1 = s->x0 + s->x1;
+        by0 = s->y0 - s->x1; by1 = s->y0 + s->x1;
+    } else {
+        bx0 = s->x0; bx1 = s->x1; by0 = s->y0; by1 = s->y1;
+    }
+    int cx0 = (int)fmaxf(1.0f, floorf(bx0 * w->inv_dx)), cx1 = (int)fminf((float)(w->nx - 2), floorf(bx1 * w->inv_dx));
+    int cy0 = (int)fmaxf(1.0f, floorf(by0 * w->inv_dx)), cy1 = (int)fminf((float)(w->ny - 2), floorf(by1 * w->inv_dx));
+    /* Stratified: the cell is cut into sx x sy sub-cells and per_cell of them
+     * (chosen by the hash when sx*sy > per_cell) get one jittered sample each. */
+    int sx = (int)ceilf(sqrtf((float)per_cell));
+    int sy = (per_cell + sx - 1) / sx;
+    int n = 0;
+    uint64_t key = ((uint64_t)w->def.seed << 32) ^ seed;
+    for (int cy = cy0; cy <= cy1; cy++)
+        for (int cx = cx0; cx <= cx1; cx++) {
+            if (w->solid[(size_t)cy * w->nx + cx]) continue;
+            uint64_t ch = mix(key ^ mix(((uint64_t)(uint32_t)cy << 32) | (uint32_t)cx));
+            /* Pick per_cell distinct sub-cells: a partial Fisher-Yates shuffle. */
+            int ns = sx * sy, idx[64];
+            for (int k = 0; k < ns; k++) idx[k] = k;
+            for (int t = 0; t < per_cell && ns > per_cell; t++) {
+                int r = t + (int)(mix(ch + 1000u + (uint64_t)t) % (uint64_t)(ns - t));
+                int tmp = idx[t]; idx[t] = idx[r]; idx[r] = tmp;
+            }
+            for (int t = 0; t < per_cell; t++) {
+                int k = idx[t];
+                uint64_t h = mix(ch + (uint64_t)k);
+                float x = ((float)cx + ((float)(k % sx) + unit(h)) / (float)sx) * w->dx;
+                float y = ((float)cy + ((float)(k / sx) + unit(mix(h))) / (float)sy) * w->dx;
+                if (!mpm__shape_contains(s, x, y) || !point_free(w, x, y)) continue;
+                if (out) { out[2 * n] = x; out[2 * n + 1] = y; }
+                n++;
+            }
+        }
+    return n;
+}
+
+static int fill(mpmWorld *w, int material, const mpmShape *s, int per_cell, float vx, float vy, uint32_t seed) {
+    if (!w) return MPM_ERR_NULL;
+    int st = check_material(w, material);
+    if (st != MPM_OK) return st;
+    if ((st = mpm__shape_check(w, s)) != MPM_OK) return st;
+    if (per_cell < 1 || per_cell > 64) return mpm__fail(w, MPM_ERR_INVALID, "per_cell must be in 1..64 (got %d)", per_cell);
+    if (!mpm__finite(vx) || !mpm__finite(vy)) return mpm__fail(w, MPM_ERR_INVALID, "velocity must be finite");
+    int n = fill_samples(w, s, per_cell, seed, NULL);
+    if (n > w->p.capacity - w->p.count)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "fill needs %d particles but only %d of the capacity %d are free", n,
+                         w->p.capacity - w->p.count, w->p.capacity);
+    if (n == 0) { mpm__ok(w); return 0; }
+    float *xy = malloc(sizeof(float) * 2 * (size_t)n);
+    if (!xy) return mpm__fail(w, MPM_ERR_NOMEM, "out of memory for %d fill samples", n);
+    fill_samples(w, s, per_cell, seed, xy);
+    float vol = w->dx * w->dx / (float)per_cell;
+    int base = w->p.count;
+    for (int k = 0; k < n; k++) mpm__particle_init_state(w, base + k, material, xy[2 * k], xy[2 * k + 1], vx, vy, vol);
+    w->p.count += n;
+    free(xy);
+    after_change(w);
+    return n;
+}
+
+int mpm_particles_fill_rect(mpmWorld *w, int material, float x0, float y0, float x1, float y1, int per_cell,
+                            float vx, float vy, uint32_t seed) {
+    mpmShape s = {0, x0, y0, x1, y1};
+    return fill(w, material, &s, per_cell, vx, vy, seed);
+}
+
+int mpm_particles_fill_circle(mpmWorld *w, int material, float cx, float cy, float r, int per_cell, float vx,
+                              float vy, uint32_t seed) {
+    mpmShape s = {1, cx, cy, r, 0.0f};
+    return fill(w, material, &s, per_cell, vx, vy, seed);
+}
+
+/* ---- erasing and converting -------------------------------------------------- */
+
+/* Stable compaction: survivors keep their relative order (and so replays and
+ * hashes stay reproducible). */
+void mpm__particles_remove(mpmWorld *w, const uint8_t *kill) {
+    mpmParticles *p = &w->p;
+    float *f[] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
+    int n = 0;
+    for (int i = 0; i < p->count; i++) {
+        if (kill[i]) continue;
+        if (n != i) {
+            p->x[n] = p->x[i];
+            p->y[n] = p->y[i];
+            for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) f[k][n] = f[k][i];
+            p->mat[n] = p->mat[i];
+        }
+        n++;
+    }
+    p->count = n;
+}
+
+static int erase(mpmWorld *w, const mpmShape *s, uint32_t mask) {
+    if (!w) return MPM_ERR_NULL;
+    int st = mpm__shape_check(w, s);
+    if (st != MPM_OK) return st;
+    const mpmParticles *p = &w->p;
+    int n = 0;
+    for (int i = 0; i < p->count; i++) n += ((mask >> p->mat[i]) & 1u) && mpm__shape_contains(s, p->x[i], p->y[i]);
+    if (n > 0) {
+        uint8_t *kill = malloc((size_t)p->count);
+        if (!kill) return mpm__fail(w, MPM_ERR_NOMEM, "out of memory");
+        for (int i = 0; i < p->count; i++)
+            kill[i] = ((mask >> p->mat[i]) & 1u) && mpm__shape_contains(s, p->x[i], p->y[i]);
+        mpm__particles_remove(w, kill);
+        free(kill);
+        after_change(w);
+    } else {
+        mpm__ok(w);
+    }
+    return n;
+}
+
+int mpm_particles_erase_circle(mpmWorld *w, float cx, float cy, float r, uint32_t mask) {
+    mpmShape s = {1, cx, cy, r, 0.0f};
+    return erase(w, &s, mask);
+}
+
+int mpm_particles_erase_rect(mpmWorld *w, float x0, float y0, float x1, float y1, uint32_t mask) {
+    mpmShape s = {0, x0, y0, x1, y1};
+    return erase(w, &s, mask);
+}
+
+static int uses_f(mpmModel m) { return m == MPM_MODEL_ELASTIC || m == MPM_MODEL_SNOW || m == MPM_MODEL_SAND; }
+
+static int convert(mpmWorld *w, const mpmShape *s, uint32_t mask, int material) {
+    if (!w) return MPM_ERR_NULL;
+    int st = mpm__shape_check(w, s);
+    if (st != MPM_OK) return st;
+    if ((st = check_material(w, material)) != MPM_OK) return st;
+    mpmParticles *p = &w->p;
+    mpmModel to = w->def.materials[material].model;
+    int n = 0;
+    for (int i = 0; i < p->count; i++) {
+        if (!((mask >> p->mat[i]) & 1u) || !mpm__shape_contains(s, p->x[i], p->y[i]) || p->mat[i] == material) continue;
+        mpmModel from = w->def.materials[p->mat[i]].model;
+        if (from != to) {
+            /* Keep the volume ratio across the change of model; the shape
+             * (deviatoric F) and the plastic history restart. */
+            float J = uses_f(from) ? p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i] : p->j[i];
+            if (from == MPM_MODEL_SNOW) J *= p->j[i];
+            if (!(J > 0.0f)) J = 1.0f;
+            float r = uses_f(to) ? sqrtf(J) : 1.0f;
+            p->f00[i] = r; p->f01[i] = 0.0f; p->f10[i] = 0.0f; p->f11[i] = r;
+            p->j[i] = uses_f(to) ? 1.0f : J;
+        }
+        p->mat[i] = (uint8_t)material;
+        n++;
+    }
+    after_change(w);
+    return n;
+}
+
+int mpm_particles_convert_circle(mpmWorld *w, float cx, float cy, float r, uint32_t mask, int material) {
+    mpmShape s = {1, cx, cy, r, 0.0f};
+    return convert(w, &s, mask, material);
+}
+
+int mpm_particles_convert_rect(mpmWorld *w, float x0, float y0, float x1, float y1, uint32_t mask, int material) {
+    mpmShape s = {0, x0, y0, x1, y1};
+    return convert(w, &s, mask, material);
+}
+
+/* ---- queries ----------------------------------------------------------------- */
+
+int mpm_particles_count(const mpmWorld *w, uint32_t mask) {
+    if (!w) return MPM_ERR_NULL;
+    int n = 0;
+    for (int i = 0; i < w->p.count; i++) n += (mask >> w->p.mat[i]) & 1u;
+    return n;
+}
+
+static int count_in(const mpmWorld *cw, const mpmShape *s, uint32_t mask) {
+    mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
+    if (!w) return MPM_ERR_NULL;
+    int st = mpm__shape_check(w, s);
+    if (st != MPM_OK) return st;
+    int n = 0;
+    for (int i = 0; i < w->p.count; i++)
+        n += ((mask >> w->p.mat[i]) & 1u) && mpm__shape_contains(s, w->p.x[i], w->p.y[i]);
+    return n;
+}
+
+int mpm_particles_count_in_rect(const mpmWorld *w, float x0, float y0, float x1, float y1, uint32_t mask) {
+    mpmShape s = {0, x0, y0, x1, y1};
+    return count_in(w, &s, mask);
+}
+
+int mpm_particles_count_in_circle(const mpmWorld *w, float cx, float cy, float r, uint32_t mask) {
+    mpmShape s = {1, cx, cy, r, 0.0f};
+    return count_in(w, &s, mask);
+}
+
+static int check_out(const mpmWorld *cw, const void *out, int max) {
+    mpmWorld *w = (mpmWorld *)cw;
+    if (!w) return MPM_ERR_NULL;
+    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output buffer is NULL");
+    if (max < w->p.count)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "buffer holds %d particles but the world has %d", max, w->p.count);
+    return MPM_OK;
+}
+
+static int get_pair(const mpmWorld *w, const float *a, const float *b, float *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    for (int i = 0; i < w->p.count; i++) {
+        out[2 * i] = a[i];
+        out[2 * i + 1] = b[i];
+    }
+    return w->p.count;
+}
+
+int mpm_particles_get_positions(const mpmWorld *w, float *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    for (int i = 0; i < w->p.count; i++) {
+        out[2 * i] = (float)w->p.x[i];
+        out[2 * i + 1] = (float)w->p.y[i];
+    }
+    return w->p.count;
+}
+
+int mpm_particles_get_velocities(const mpmWorld *w, float *out, int max) {
+    return w ? get_pair(w, w->p.vx, w->p.vy, out, max) : MPM_ERR_NULL;
+}
+
+int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    memcpy(out, w->p.mat, (size_t)w->p.count);
+    return w->p.count;
+}
+
+/* Volume ratio of particle i: det F, times Jp for snow; the tracked J for fluids. */
+static float particle_j(const mpmWorld *w, int i) {
+    const mpmParticles *p = &w->p;
+    mpmModel m = w->def.materials[p->mat[i]].model;
+    if (m == MPM_MODEL_FLUID) return p->j[i];
+    float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
+    return m == MPM_MODEL_SNOW ? d * p->j[i] : d;
+}
+
+int mpm_particles_get_j(const mpmWorld *w, float *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    for (int i = 0; i < w->p.count; i++) out[i] = particle_j(w, i);
+    return w->p.count;
+}
+
+int mpm_particles_get_deformation(const mpmWorld *w, float *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    const mpmParticles *p = &w->p;
+    for (int i = 0; i < p->count; i++) {
+        out[4 * i] = p->f00[i]; out[4 * i + 1] = p->f01[i];
+        out[4 * i + 2] = p->f10[i]; out[4 * i + 3] = p->f11[i];
+    }
+    return p->count;
+}
+
+int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
+    mpmWorld *w = (mpmWorld *)cw;
+    if (!w) return MPM_ERR_NULL;
+    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output buffer is NULL");
+    size_t cells = (size_t)w->nx * (size_t)w->ny;
+    if (count < cells) return mpm__fail(w, MPM_ERR_CAPACITY, "buffer holds %zu cells, the grid has %zu", count, cells);
+    memset(out, 0, cells * sizeof(float));
+    const mpmParticles *p = &w->p;
+    for (int i = 0; i < p->count; i++) {
+        if (!((mask >> p->mat[i]) & 1u)) continue;
+        float m = p->vol[i] * w->def.materials[p->mat[i]].density;
+        double gx = p->x[i] * (double)w->inv_dx, gy = p->y[i] * (double)w->inv_dx;
+        int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
+        float wx[3], wy[3];
+        mpm__weights((float)(gx - 0.5 - bx), wx);
+        mpm__weights((float)(gy - 0.5 - by), wy);
+        for (int b = 0; b < 3; b++)
+            for (int a = 0; a < 3; a++) out[(size_t)(by + b) * w->nx + (size_t)(bx + a)] += m * wx[a] * wy[b];
+    }
+    return MPM_OK;
+}
+
+void mpm__refresh_stats(mpmWorld *w) {
+    const mpmParticles *p = &w->p;
+    double ke = 0.0, mass = 0.0;
+    float vmax2 = 0.0f, jmin = 1.0f, jmax = 1.0f;
+    if (p->count > 0) jmin = 1e30f, jmax = -1e30f;
+    for (int i = 0; i < p->count; i++) {
+        double m = (double)p->vol[i] * w->def.materials[p->mat[i]].density;
+        float v2 = p->vx[i] * p->vx[i] + p->vy[i] * p->vy[i];
+        ke += 0.5 * m * v2;
+        mass += m;
+        vmax2 = fmaxf(vmax2, v2);
+        float J = particle_j(w, i);
+        jmin = fminf(jmin, J);
+        jmax = fmaxf(jmax, J);
+    }
+    w->stats.particle_count = p->count;
+    w->stats.kinetic_energy = ke;
+    w->stats.total_mass = mass;
+    w->stats.max_speed = sqrtf(vmax2);
+    w->stats.min_j = jmin;
+    w->stats.max_j = jmax;
+}

@@ -1,0 +1,158 @@
+/* Static solids: a tag per cell (0 = empty), editable at run time. The grid
+ * update reads the wall normals computed here; the particle update reads the
+ * tags directly so that no particle ever enters a solid cell. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int mpm__cell_solid(const mpmWorld *w, double x, double y) {
+    if (!(x >= 0.0 && y >= 0.0)) return 1;
+    int cx = (int)(x * (double)w->inv_dx), cy = (int)(y * (double)w->inv_dx);
+    if (cx >= w->nx || cy >= w->ny) return 1;
+    return w->solid[(size_t)cy * w->nx + cx] != 0;
+}
+
+/* Outward normal of each solid node: the normalised sum of the directions to
+ * its empty 8-neighbours. Nodes buried in solid, or in a wall one cell thin
+ * with free space on both sides, get n = 0 and are treated as sticky. */
+static void normal_at(mpmWorld *w, int x, int y) {
+    size_t id = (size_t)y * w->nx + x;
+    float nx = 0.0f, ny = 0.0f;
+    if (w->solid[id]) {
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                int X = x + dx, Y = y + dy;
+                if ((dx || dy) && X >= 0 && Y >= 0 && X < w->nx && Y < w->ny && !w->solid[(size_t)Y * w->nx + X]) {
+                    float s = (dx && dy) ? 0.70710678f : 1.0f;
+                    nx += s * (float)dx;
+                    ny += s * (float)dy;
+                }
+            }
+        float n = sqrtf(nx * nx + ny * ny);
+        if (n > 1e-3f) nx /= n, ny /= n;
+        else nx = ny = 0.0f;
+    } else {
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                int X = x + dx, Y = y + dy;
+                if ((dx || dy) && (!dx || !dy) && X >= 0 && Y >= 0 && X < w->nx && Y < w->ny && w->solid[(size_t)Y * w->nx + X]) {
+                    nx -= (float)dx;
+                    ny -= (float)dy;
+                }
+            }
+        float n = sqrtf(nx * nx + ny * ny);
+        if (n > 1e-3f) nx /= n, ny /= n;
+        else nx = ny = 0.0f;
+    }
+    w->normal[2 * id] = nx;
+    w->normal[2 * id + 1] = ny;
+}
+
+static void update_normals_box(mpmWorld *w, int x0, int y0, int x1, int y1) {
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 > w->nx - 1) x1 = w->nx - 1;
+    if (y1 > w->ny - 1) y1 = w->ny - 1;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) normal_at(w, x, y);
+}
+
+void mpm__update_normals(mpmWorld *w) { update_normals_box(w, 0, 0, w->nx - 1, w->ny - 1); }
+
+/* Remove the particles standing in solid cells (after an edit filled them). */
+static void evict_particles(mpmWorld *w) {
+    mpmParticles *p = &w->p;
+    int n = 0;
+    for (int i = 0; i < p->count; i++) n += mpm__cell_solid(w, p->x[i], p->y[i]);
+    if (!n) return;
+    uint8_t *kill = malloc((size_t)p->count);
+    if (!kill) return; /* cannot happen in practice; particles then stay and are pushed by the walls */
+    for (int i = 0; i < p->count; i++) kill[i] = (uint8_t)mpm__cell_solid(w, p->x[i], p->y[i]);
+    mpm__particles_remove(w, kill);
+    free(kill);
+    w->drift = 1e30f;
+    mpm__refresh_stats(w);
+}
+
+static int set_shape(mpmWorld *w, const mpmShape *s, int tag, uint32_t where) {
+    if (!w) return MPM_ERR_NULL;
+    int st = mpm__shape_check(w, s);
+    if (st != MPM_OK) return st;
+    if (tag < 0 || tag >= MPM_SOLID_BORDER)
+        return mpm__fail(w, MPM_ERR_INVALID, "solid tag must be in 0..%d (got %d)", MPM_SOLID_BORDER - 1, tag);
+    float bx0 = s->circle ? s->x0 - s->x1 : s->x0, bx1 = s->circle ? s->x0 + s->x1 : s->x1;
+    float by0 = s->circle ? s->y0 - s->x1 : s->y0, by1 = s->circle ? s->y0 + s->x1 : s->y1;
+    int x0 = (int)fmaxf(1.0f, floorf(bx0 * w->inv_dx)), x1 = (int)fminf((float)(w->nx - 2), floorf(bx1 * w->inv_dx));
+    int y0 = (int)fmaxf(1.0f, floorf(by0 * w->inv_dx)), y1 = (int)fminf((float)(w->ny - 2), floorf(by1 * w->inv_dx));
+    int changed = 0, filled = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            size_t id = (size_t)y * w->nx + x;
+            int cur = w->solid[id];
+            float cx = ((float)x + 0.5f) * w->dx, cy = ((float)y + 0.5f) * w->dx;
+            if (cur == tag || !((where >> cur) & 1u) || !mpm__shape_contains(s, cx, cy)) continue;
+            w->solid[id] = (uint8_t)tag;
+            changed++;
+            filled |= cur == 0;
+        }
+    if (changed) {
+        update_normals_box(w, x0 - 1, y0 - 1, x1 + 1, y1 + 1);
+        if (filled) evict_particles(w);
+    }
+    mpm__ok(w);
+    return changed;
+}
+
+int mpm_solid_set_rect(mpmWorld *w, float x0, float y0, float x1, float y1, int tag, uint32_t where) {
+    mpmShape s = {0, x0, y0, x1, y1};
+    return set_shape(w, &s, tag, where);
+}
+
+int mpm_solid_set_circle(mpmWorld *w, float cx, float cy, float r, int tag, uint32_t where) {
+    mpmShape s = {1, cx, cy, r, 0.0f};
+    return set_shape(w, &s, tag, where);
+}
+
+int mpm_solid_set_map(mpmWorld *w, const uint8_t *tags, size_t count) {
+    if (!w) return MPM_ERR_NULL;
+    if (!tags) return mpm__fail(w, MPM_ERR_NULL, "solid map is NULL");
+    size_t cells = (size_t)w->nx * (size_t)w->ny;
+    if (count != cells) return mpm__fail(w, MPM_ERR_INVALID, "solid map has %zu cells, the grid has %zu", count, cells);
+    for (int y = 1; y < w->ny - 1; y++)
+        for (int x = 1; x < w->nx - 1; x++) {
+            int t = tags[(size_t)y * w->nx + x];
+            if (t >= MPM_SOLID_BORDER)
+                return mpm__fail(w, MPM_ERR_INVALID, "solid tag %d at cell (%d, %d) is outside 0..%d", t, x, y,
+                                 MPM_SOLID_BORDER - 1);
+        }
+    for (int y = 1; y < w->ny - 1; y++)
+        memcpy(w->solid + (size_t)y * w->nx + 1, tags + (size_t)y * w->nx + 1, (size_t)w->nx - 2);
+    mpm__update_normals(w);
+    evict_particles(w);
+    mpm__ok(w);
+    return MPM_OK;
+}
+
+int mpm_solid_get_map(const mpmWorld *cw, uint8_t *out, size_t count) {
+    mpmWorld *w = (mpmWorld *)cw;
+    if (!w) return MPM_ERR_NULL;
+    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output buffer is NULL");
+    size_t cells = (size_t)w->nx * (size_t)w->ny;
+    if (count < cells) return mpm__fail(w, MPM_ERR_CAPACITY, "buffer holds %zu cells, the grid has %zu", count, cells);
+    memcpy(out, w->solid, cells);
+    return MPM_OK;
+}
+
+int mpm_solid_get(const mpmWorld *cw, float x, float y) {
+    mpmWorld *w = (mpmWorld *)cw;
+    if (!w) return MPM_ERR_NULL;
+    if (!mpm__finite(x) || !mpm__finite(y)) return mpm__fail(w, MPM_ERR_INVALID, "point must be finite");
+    if (x < 0.0f || y < 0.0f || x >= (float)w->nx * w->dx || y >= (float)w->ny * w->dx)
+        return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "point (%g, %g) is outside the domain", (double)x, (double)y);
+    int cx = (int)(x * w->inv_dx), cy = (int)(y * w->inv_dx);
+    if (cx >= w->nx) cx = w->nx - 1;
+    if (cy >= w->ny) cy = w->ny - 1;
+    return w->solid[(size_t)cy * w->nx + cx];
+}

@@ -1,0 +1,261 @@
+/* World lifetime, definition defaults, errors, materials, stats and hashing. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *mpm_version(void) { return "0.1.0"; }
+
+const char *mpm_status_string(int status) {
+    switch (status) {
+    case MPM_OK: return "ok";
+    case MPM_ERR_NULL: return "null pointer";
+    case MPM_ERR_INVALID: return "invalid argument";
+    case MPM_ERR_OUT_OF_DOMAIN: return "out of domain";
+    case MPM_ERR_CAPACITY: return "capacity exceeded";
+    case MPM_ERR_MATERIAL: return "unknown material";
+    case MPM_ERR_NOMEM: return "out of memory";
+    case MPM_ERR_UNSTABLE: return "simulation unstable";
+    default: return status > 0 ? "ok (count)" : "unknown status";
+    }
+}
+
+int mpm__fail(mpmWorld *w, int status, const char *fmt, ...) {
+    if (w) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(w->error, sizeof w->error, fmt, ap);
+        va_end(ap);
+    }
+    return status;
+}
+
+void mpm__ok(mpmWorld *w) { w->error[0] = '\0'; }
+
+const char *mpm_world_last_error(const mpmWorld *w) { return w ? w->error : "world is NULL"; }
+
+mpmWorldDef mpm_world_default(void) {
+    mpmWorldDef d;
+    memset(&d, 0, sizeof d);
+    d.grid_width = 128;
+    d.grid_height = 128;
+    d.cell_size = 1.0f / 128.0f;
+    d.gravity[0] = 0.0f;
+    d.gravity[1] = -9.81f;
+    d.capacity = 1 << 16;
+    d.cfl = 0.5f;
+    d.max_substep = 1e-3f;
+    d.max_substeps = 100000;
+    d.threads = 0;
+    d.boundary = MPM_BOUNDARY_SEPARATE;
+    d.friction = 0.0f;
+    d.seed = 0x9E3779B9u;
+    d.materials[MPM_WATER] = mpm_material_water();
+    d.materials[MPM_SAND] = mpm_material_sand();
+    d.materials[MPM_JELLY] = mpm_material_jelly();
+    d.materials[MPM_SNOW] = mpm_material_snow();
+    return d;
+}
+
+static int check_def(const mpmWorldDef *d, char *why, size_t n) {
+    if (d->grid_width < 8 || d->grid_height < 8 || d->grid_width > 16384 || d->grid_height > 16384 ||
+        (long long)d->grid_width * d->grid_height > (1LL << 28)) {
+        snprintf(why, n, "grid must be 8..16384 cells a side and at most 2^28 cells (got %d x %d)", d->grid_width,
+                 d->grid_height);
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->cell_size) || d->cell_size <= 0.0f) {
+        snprintf(why, n, "cell_size must be finite and > 0");
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->gravity[0]) || !mpm__finite(d->gravity[1])) {
+        snprintf(why, n, "gravity must be finite");
+        return MPM_ERR_INVALID;
+    }
+    if (d->capacity <= 0 || d->capacity > (1 << 28)) {
+        snprintf(why, n, "capacity must be in 1..2^28 (got %d)", d->capacity);
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->cfl) || d->cfl <= 0.0f || d->cfl > 1.0f) {
+        snprintf(why, n, "cfl must be in (0, 1] (got %g)", (double)d->cfl);
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->max_substep) || d->max_substep <= 0.0f) {
+        snprintf(why, n, "max_substep must be finite and > 0");
+        return MPM_ERR_INVALID;
+    }
+    if (d->max_substeps <= 0) {
+        snprintf(why, n, "max_substeps must be > 0");
+        return MPM_ERR_INVALID;
+    }
+    if (d->threads < 0 || d->threads > 1024) {
+        snprintf(why, n, "threads must be in 0..1024");
+        return MPM_ERR_INVALID;
+    }
+    if (d->boundary < MPM_BOUNDARY_SLIP || d->boundary > MPM_BOUNDARY_SEPARATE) {
+        snprintf(why, n, "unknown boundary %d", (int)d->boundary);
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->friction) || d->friction < 0.0f) {
+        snprintf(why, n, "friction must be finite and >= 0");
+        return MPM_ERR_INVALID;
+    }
+    for (int i = 0; i < MPM_MAX_MATERIALS; i++) {
+        char sub[160];
+        if (mpm__material_check(&d->materials[i], sub, sizeof sub) != MPM_OK) {
+            snprintf(why, n, "material %d: %s", i, sub);
+            return MPM_ERR_INVALID;
+        }
+    }
+    return MPM_OK;
+}
+
+static void free_particles(mpmParticles *p) {
+    free(p->x);
+    free(p->y);
+    p->x = p->y = NULL;
+    float **f[] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
+                   &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) {
+        free(*f[k]);
+        *f[k] = NULL;
+    }
+    free(p->mat);
+    p->mat = NULL;
+}
+
+static int alloc_particles(mpmParticles *p, int cap) {
+    p->x = malloc(sizeof(double) * (size_t)cap);
+    p->y = malloc(sizeof(double) * (size_t)cap);
+    float **f[] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
+                   &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
+    int ok = p->x && p->y;
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) {
+        *f[k] = malloc(sizeof(float) * (size_t)cap);
+        ok &= *f[k] != NULL;
+    }
+    p->mat = malloc((size_t)cap);
+    ok &= p->mat != NULL;
+    p->capacity = cap;
+    p->count = 0;
+    return ok;
+}
+
+int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
+    if (out) *out = NULL;
+    if (!def || !out) return MPM_ERR_NULL;
+    char why[256];
+    int st = check_def(def, why, sizeof why);
+    if (st != MPM_OK) return st;
+    mpmWorld *w = calloc(1, sizeof *w);
+    if (!w) return MPM_ERR_NOMEM;
+    w->def = *def;
+    w->nx = def->grid_width;
+    w->ny = def->grid_height;
+    w->dx = def->cell_size;
+    w->inv_dx = 1.0f / def->cell_size;
+    for (int i = 0; i < MPM_MAX_MATERIALS; i++) mpm__material_cache(&def->materials[i], &w->cache[i]);
+    size_t cells = (size_t)w->nx * (size_t)w->ny;
+    w->nbands = (w->ny + MPM_BAND - 1) / MPM_BAND;
+    int ok = alloc_particles(&w->p, def->capacity);
+    w->grid = calloc(cells, sizeof *w->grid);
+    w->solid = calloc(cells, 1);
+    w->normal = calloc(cells * 2, sizeof(float));
+    w->nbx = (w->nx + MPM_BAND - 1) / MPM_BAND;
+    w->band_start = calloc((size_t)w->nbands + 1, sizeof(int));
+    w->block_count = calloc((size_t)w->nbands * (size_t)w->nbx + 1, sizeof(int));
+    w->key = malloc(sizeof(int) * (size_t)def->capacity);
+    w->perm = malloc(sizeof(int) * (size_t)def->capacity);
+    w->scratch = malloc(sizeof(double) * (size_t)def->capacity);
+    if (!ok || !w->grid || !w->solid || !w->normal || !w->band_start || !w->block_count || !w->key || !w->perm || !w->scratch) {
+        mpm_world_destroy(w);
+        return MPM_ERR_NOMEM;
+    }
+    /* The outermost ring of cells is always solid: it keeps every particle's
+     * 3x3 stencil inside the grid. */
+    for (int y = 0; y < w->ny; y++)
+        for (int x = 0; x < w->nx; x++)
+            if (x == 0 || y == 0 || x == w->nx - 1 || y == w->ny - 1) w->solid[(size_t)y * w->nx + x] = MPM_SOLID_BORDER;
+    mpm__update_normals(w);
+    w->drift = 1e30f;
+    w->stats.min_j = w->stats.max_j = 1.0f;
+    *out = w;
+    return MPM_OK;
+}
+
+void mpm_world_destroy(mpmWorld *w) {
+    if (!w) return;
+    free_particles(&w->p);
+    free(w->grid);
+    free(w->solid);
+    free(w->normal);
+    free(w->band_start);
+    free(w->block_count);
+    free(w->key);
+    free(w->perm);
+    free(w->scratch);
+    free(w);
+}
+
+int mpm_world_get_def(const mpmWorld *w, mpmWorldDef *out) {
+    if (!w || !out) return MPM_ERR_NULL;
+    *out = w->def;
+    return MPM_OK;
+}
+
+int mpm_world_set_material(mpmWorld *w, int id, const mpmMaterialDef *m) {
+    if (!w) return MPM_ERR_NULL;
+    if (!m) return mpm__fail(w, MPM_ERR_NULL, "material is NULL");
+    if (id < 0 || id >= MPM_MAX_MATERIALS)
+        return mpm__fail(w, MPM_ERR_MATERIAL, "material id %d outside 0..%d", id, MPM_MAX_MATERIALS - 1);
+    char why[160];
+    if (mpm__material_check(m, why, sizeof why) != MPM_OK)
+        return mpm__fail(w, MPM_ERR_INVALID, "material %d: %s", id, why);
+    if (m->model != w->def.materials[id].model && mpm_particles_count(w, 1u << id) > 0)
+        return mpm__fail(w, MPM_ERR_MATERIAL, "material %d is in use by particles and cannot change model", id);
+    w->def.materials[id] = *m;
+    mpm__material_cache(m, &w->cache[id]);
+    mpm__ok(w);
+    return MPM_OK;
+}
+
+int mpm_world_set_gravity(mpmWorld *w, float gx, float gy) {
+    if (!w) return MPM_ERR_NULL;
+    if (!mpm__finite(gx) || !mpm__finite(gy)) return mpm__fail(w, MPM_ERR_INVALID, "gravity must be finite");
+    w->def.gravity[0] = gx;
+    w->def.gravity[1] = gy;
+    mpm__ok(w);
+    return MPM_OK;
+}
+
+int mpm_world_get_stats(const mpmWorld *w, mpmStats *out) {
+    if (!w || !out) return MPM_ERR_NULL;
+    *out = w->stats;
+    return MPM_OK;
+}
+
+static uint64_t fnv(uint64_t h, const void *data, size_t n) {
+    const unsigned char *b = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= b[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+uint64_t mpm_world_hash(const mpmWorld *w) {
+    uint64_t h = 14695981039346656037ull;
+    if (!w) return h;
+    const mpmParticles *p = &w->p;
+    size_t n = (size_t)p->count * sizeof(float);
+    const float *f[] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11,
+                        p->f00, p->f01, p->f10, p->f11, p->j};
+    h = fnv(h, &p->count, sizeof p->count);
+    h = fnv(h, p->x, (size_t)p->count * sizeof(double));
+    h = fnv(h, p->y, (size_t)p->count * sizeof(double));
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) h = fnv(h, f[k], n);
+    h = fnv(h, p->mat, (size_t)p->count);
+    return h;
+}

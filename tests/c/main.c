@@ -1,0 +1,20 @@
+/* Check runner for libmpm. Check forks each test by default, but GNU OpenMP
+ * is not fork-safe once a parallel region has run in the parent, so the
+ * runner always runs tests in-process (CK_NOFORK); each test owns its worlds. */
+#include "tests.h"
+
+#include <check.h>
+#include <stdlib.h>
+
+int main(void) {
+    Suite *s = suite_create("libmpm");
+    add_core_tests(s);
+    add_api_tests(s);
+    add_material_tests(s);
+    SRunner *sr = srunner_create(s);
+    srunner_set_fork_status(sr, CK_NOFORK);
+    srunner_run_all(sr, CK_VERBOSE);
+    int failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}
