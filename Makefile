@@ -22,7 +22,7 @@ LIB_SO  := $(BUILD)/libmpm.so
 PC      := $(BUILD)/libmpm.pc
 INCLUDE := libmpm/include
 
-.PHONY: all lib deps deps-check test test-c examples install clean play bench
+.PHONY: all lib deps deps-check test test-c test-readme examples install clean play bench
 all: lib
 lib: $(LIB_A) $(LIB_SO) $(PC)
 
@@ -38,15 +38,16 @@ $(LIB_A): $(LIB_OBJ)
 $(LIB_SO): $(LIB_OBJ)
 	$(CC) -shared -o $@ $^ $(LDLIBS_LIB)
 
+PC_TEXT = prefix=$(1)\nlibdir=$(2)\nincludedir=$(3)\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: 0.1.0\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n
 $(PC): Makefile | $(BUILD)/obj
-	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: 0.1.0\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n' '$(PREFIX)' > $@
+	printf '$(call PC_TEXT,$(abspath $(BUILD)),$${prefix},$(abspath $(INCLUDE)))' > $@
 
 install: lib
 	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include
 	install -m 644 $(LIB_A) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/
 	install -m 644 libmpm/include/mpm.h $(DESTDIR)$(PREFIX)/include/
-	install -m 644 $(PC) $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+	printf '$(call PC_TEXT,$(PREFIX),$${prefix}/lib,$${prefix}/include)' > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libmpm.pc
 
 # ---- dependencies ---------------------------------------------------------
 DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev
@@ -73,21 +74,35 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 
 # CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
 # parent, so Check runs every test in-process (each test creates its own world).
-test-c: $(BUILD)/test_mpm
+test-c: $(BUILD)/test_mpm test-readme
 	CK_FORK=no $(BUILD)/test_mpm
 
-test: deps lib test-c
-	@echo "all test suites passed"
+# Every suite that a fragment below defines joins `make test`.
+TEST_SUITES := test-c $(if $(wildcard bindings/bindings.mk),test-python) $(if $(wildcard game/game.mk),test-game) \
+               $(if $(wildcard validation/validation.mk),test-accuracy) $(if $(wildcard tests/stress/stress.mk),test-stress)
+test: deps lib
+	@set -e; for t in $(TEST_SUITES); do echo "== $$t"; $(MAKE) --no-print-directory $$t; done
+	@echo "all test suites passed: $(TEST_SUITES)"
 
 # ---- examples -------------------------------------------------------------
-EXAMPLES := $(BUILD)/dam_break
-$(BUILD)/dam_break: examples/dam_break.c $(LIB_A)
+EXAMPLES := $(BUILD)/dam_break $(BUILD)/hello
+$(BUILD)/%: examples/%.c $(LIB_A)
 	$(CC) $(WARN) -O2 -I$(INCLUDE) $< $(LIB_A) -fopenmp -lm -o $@
 examples: $(EXAMPLES)
+
+# The README's C example is examples/hello.c, verbatim: build it, run it, and
+# check the README still shows exactly that file.
+test-readme: $(BUILD)/hello
+	$(BUILD)/hello
+	@awk '/^```c$$/{f=1;next} /^```$$/{if(f)exit} f' README.md | diff - examples/hello.c \
+	  && echo "README C example matches examples/hello.c"
 
 -include bindings/bindings.mk
 -include game/game.mk
 -include bench/bench.mk
+-include validation/validation.mk
+-include tests/stress/stress.mk
+-include fuzz/fuzz.mk
 
 clean:
 	rm -rf $(BUILD)

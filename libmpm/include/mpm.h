@@ -112,7 +112,7 @@ typedef struct mpmWorldDef {
     float cfl;             /**< CFL number in (0, 1]: substep = cfl * dx / (speed + wave speed) */
     float max_substep;     /**< upper bound on a substep, s (> 0) */
     int max_substeps;      /**< most substeps one mpm_world_step may take, > 0 */
-    int threads;           /**< OpenMP threads for this world; 0 = OpenMP default */
+    int threads;           /**< OpenMP threads for this world, 0..1024; 0 = OpenMP default */
     mpmBoundary boundary;  /**< boundary condition at solid cells */
     float friction;        /**< friction added to every material's wall_friction (SEPARATE boundary), >= 0 */
     uint32_t seed;         /**< seed of the jitter used by the fill calls */
@@ -149,7 +149,10 @@ MPM_API const char *mpm_version(void);
 /** Short English name of a status code (e.g. "invalid argument"). Never fails. */
 MPM_API const char *mpm_status_string(int status);
 
-/** Create a world from def; *out receives the handle. Returns MPM_OK or an error (then *out = NULL). */
+/** Check a definition without creating a world; on error writes the reason into why (n bytes, may be NULL). */
+MPM_API int mpm_world_def_check(const mpmWorldDef *def, char *why, size_t n);
+/** Create a world from def; *out receives the handle. Returns MPM_OK or an error (then *out = NULL;
+ *  mpm_world_def_check tells why). */
 MPM_API int mpm_world_create(const mpmWorldDef *def, mpmWorld **out);
 /** Free a world and everything it owns. NULL is ignored. */
 MPM_API void mpm_world_destroy(mpmWorld *world);
@@ -209,6 +212,10 @@ MPM_API int mpm_particles_count_in_rect(const mpmWorld *world, float x0, float y
                                         uint32_t mask);
 /** Number of particles of mask inside the disk of centre (cx, cy), radius r (metres). */
 MPM_API int mpm_particles_count_in_circle(const mpmWorld *world, float cx, float cy, float r, uint32_t mask);
+/* Particle order: the library keeps particles sorted by grid block, so mpm_world_step may
+ * permute them. Arrays read between two steps line up row for row; erasing keeps the
+ * survivors' order; a row index does not identify a particle across steps. */
+
 /** Copy positions (2 floats each, metres) of all particles into out (room for max particles).
  *  Returns the particle count, or MPM_ERR_CAPACITY if max is too small. */
 MPM_API int mpm_particles_get_positions(const mpmWorld *world, float *out, int max);

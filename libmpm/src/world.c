@@ -143,6 +143,17 @@ static int alloc_particles(mpmParticles *p, int cap) {
     return ok;
 }
 
+int mpm_world_def_check(const mpmWorldDef *def, char *why, size_t n) {
+    char buf[256];
+    if (!def) {
+        if (why && n) snprintf(why, n, "definition is NULL");
+        return MPM_ERR_NULL;
+    }
+    int st = check_def(def, buf, sizeof buf);
+    if (why && n) snprintf(why, n, "%s", st == MPM_OK ? "" : buf);
+    return st;
+}
+
 int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     if (out) *out = NULL;
     if (!def || !out) return MPM_ERR_NULL;

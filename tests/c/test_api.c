@@ -45,7 +45,13 @@ START_TEST(test_create_rejects_bad_defs) {
         w = (mpmWorld *)&w;
         ck_assert_msg(mpm_world_create(&defs[k], &w) == MPM_ERR_INVALID, "def %d accepted", k);
         ck_assert_ptr_null(w);
+        char why[256] = "";
+        ck_assert_int_eq(mpm_world_def_check(&defs[k], why, sizeof why), MPM_ERR_INVALID);
+        ck_assert_msg(strlen(why) > 0, "def %d: no reason given", k);
     }
+    char why[64] = "x";
+    ck_assert_int_eq(mpm_world_def_check(&d, why, sizeof why), MPM_OK);
+    ck_assert_str_eq(why, "");
 }
 END_TEST
 

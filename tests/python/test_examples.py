@@ -1,0 +1,67 @@
+"""The README example runs as written, and examples/dam_break.py writes a real PNG."""
+import re
+import struct
+import subprocess
+import sys
+import zlib
+
+import numpy as np
+
+from conftest import ROOT
+
+
+def _readme_example():
+    text = (ROOT / "bindings" / "README.md").read_text()
+    m = re.search(r"<!-- readme-example[^>]*-->\s*```python\n(.*?)```", text, flags=re.S)
+    assert m, "README example block not found"
+    return m.group(1)
+
+
+def test_readme_example_is_ten_lines_and_runs_as_written(tmp_path):
+    code = _readme_example()
+    assert len(code.strip().splitlines()) == 10
+    script = tmp_path / "readme_example.py"
+    script.write_text(code)
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300,
+                         cwd=str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    m = re.fullmatch(r"(\d+) particles, (\d+) water past the rock\n", res.stdout)
+    assert m, res.stdout
+    total, past = map(int, m.groups())
+    assert total > 2000 and 0 < past < total  # the water broke over the rock within one second
+
+
+def _read_png(path):
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, chunks = 8, {}
+    while pos < len(data):
+        (n,) = struct.unpack(">I", data[pos:pos + 4])
+        tag, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        (crc,) = struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])
+        assert crc == zlib.crc32(tag + body) & 0xFFFFFFFF, tag
+        chunks.setdefault(tag, b"")
+        chunks[tag] += body
+        pos += 12 + n
+    w, h, depth, ctype = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
+    assert (depth, ctype) == (8, 2) and b"IEND" in chunks
+    raw = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(h, 1 + 3 * w)
+    assert (raw[:, 0] == 0).all()
+    return raw[:, 1:].reshape(h, w, 3)
+
+
+def test_dam_break_example_writes_a_png(tmp_path):
+    out = tmp_path / "dam.png"
+    res = subprocess.run([sys.executable, str(ROOT / "examples" / "dam_break.py"), "--out", str(out),
+                          "--seconds", "0.1", "--frames", "2"],
+                         capture_output=True, text=True, timeout=600, cwd=str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert "wrote" in res.stdout
+    img = _read_png(out)
+    assert img.shape == (96 * 3, 2 * 160 * 3 + 6, 3)
+    colours = {tuple(c) for c in img.reshape(-1, 3)[::7]}
+    for rgb in [(40, 110, 230), (225, 185, 95), (220, 70, 140), (95, 90, 85)]:  # water, sand, jelly, rock
+        assert rgb in colours
+    left = img[:, : 160 * 3]
+    assert (left[-40:-4, 4:100] == (40, 110, 230)).all(axis=2).mean() > 0.3  # water at the bottom left
+    assert (left[:20, 3:60] == (40, 110, 230)).all(axis=2).mean() == 0  # and not at the top
