@@ -33,8 +33,12 @@ typedef struct mpmMaterialCache {
     float dp_k;            /* Drucker-Prager cohesion term (SAND), Pa */
 } mpmMaterialCache;
 
-/* Band of block rows used for the deterministic colored scatter of P2G. */
+/* Side of a grid block in cells: particles are sorted by block, the scatter
+ * is colored by block, and the grid is cleared and updated block by block. */
 #define MPM_BAND 8
+#define MPM_BLOCK MPM_BAND
+
+typedef struct mpmStepScratch mpmStepScratch; /* defined in step.c */
 
 struct mpmWorld {
     mpmWorldDef def;
@@ -45,14 +49,16 @@ struct mpmWorld {
     mpmGridNode *grid;     /* nx*ny nodes */
     uint8_t *solid;        /* nx*ny tags, 0 = empty */
     float *normal;         /* 2*nx*ny outward wall normals at solid nodes (0 if none) */
-    /* scatter order: particles are kept sorted by band; band_start[b]..band_start[b+1] */
+    /* scatter order: particles are kept sorted by 8x8 block, block rows ("bands") major */
     int nbands, nbx;       /* bands (block rows) and blocks per band */
-    int *band_start;       /* nbands + 1 offsets into the particle arrays */
-    int *block_count;      /* nbands * nbx + 1, scratch of the counting sort */
+    int *band_start;       /* nbands + 1: unused since step.c sorts and colors by block (see block_count) */
+    int *block_count;      /* nbands * nbx + 1: after a sort, block k holds particles
+                            * block_count[k] .. block_count[k+1]-1 (block = 8x8 cells) */
     int *key;              /* block key of each particle, capacity */
     int *perm;             /* scratch for the sort, capacity */
     double *scratch;       /* scratch for the sort, capacity doubles */
     float drift;           /* largest displacement since the last sort, cells */
+    mpmStepScratch *ss;    /* step.c's sparse-block and sort state (mpm__step_alloc) */
     mpmStats stats;
     char error[256];
 };
@@ -73,6 +79,7 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c);
 void mpm__stress(const mpmWorld *w, int i, float tau[4]);
 int mpm__plasticity(const mpmWorld *w, int i);
 float mpm__wave_speed(const mpmWorld *w, int i);
+float mpm__wave_speed_j(const mpmWorld *w, int material, float j); /* monotone in j */
 
 /* ---- particles.c ---- */
 void mpm__particles_remove(mpmWorld *w, const uint8_t *kill);
@@ -80,6 +87,8 @@ void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y
 void mpm__refresh_stats(mpmWorld *w);
 
 /* ---- step.c ---- */
+int mpm__step_alloc(mpmWorld *w);   /* called by mpm_world_create; MPM_OK or MPM_ERR_NOMEM */
+void mpm__step_free(mpmWorld *w);   /* called by mpm_world_destroy */
 void mpm__sort_particles(mpmWorld *w);
 void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conservation tests */
 
@@ -103,6 +112,11 @@ static inline int mpm__shape_contains(const mpmShape *s, float x, float y) {
 
 /* ---- shared small maths ---- */
 static inline int mpm__finite(float v) { return v - v == 0.0f; }
+
+/* Isotropic Kirchhoff stress of the weakly compressible fluid, K J (J - 1)
+ * (energy K/2 (J - 1)^2); shared by mpm__stress and step.c's fluid-only fast
+ * path so the two can never disagree. */
+static inline float mpm__fluid_tau(float bulk, float J) { return bulk * J * (J - 1.0f); }
 
 /* Quadratic B-spline weights (Hu et al. 2018, eq. 123 of the MPM course notes):
  * fx is the particle position relative to the base node, in [0.5, 1.5). */

@@ -153,10 +153,12 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
     switch (m->model) {
     case MPM_MODEL_FLUID: {
         /* Weakly compressible: energy K/2 (J-1)^2 gives tau = K J (J - 1) I.
+         * Known limit: the Cauchy pressure K (1 - J) stops growing as J -> 0, so
+         * very hard impacts can crush water (docs/RELIABILITY.md, open).
          * Viscosity adds the deviatoric Kirchhoff stress J eta (C + C^T - tr C I),
          * with C (the MLS affine matrix) standing in for the velocity gradient. */
         float J = p->j[i];
-        float pr = c->lambda * J * (J - 1.0f);
+        float pr = mpm__fluid_tau(c->lambda, J);
         tau[0] = tau[3] = pr;
         tau[1] = tau[2] = 0.0f;
         if (m->viscosity > 0.0f) {
@@ -256,14 +258,14 @@ int mpm__plasticity(const mpmWorld *cw, int i) {
 /* P-wave speed of particle i, m/s: sets the stability bound dt <= cfl dx / (|v| + c)
  * (Sun, Shinar & Schroeder 2020). Snow's hardening raises the moduli by h, so c
  * by sqrt(h); a stretched fluid (J > 1) stiffens as d tau/dJ = K (2J - 1). */
-float mpm__wave_speed(const mpmWorld *w, int i) {
-    int id = w->p.mat[i];
+float mpm__wave_speed(const mpmWorld *w, int i) { return mpm__wave_speed_j(w, w->p.mat[i], w->p.j[i]); }
+
+/* The same for a particle of material id whose j field is j. step.c takes the
+ * CFL bound from the extremes of j per material, so this must stay monotone in j. */
+float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     const mpmMaterialDef *m = &w->def.materials[id];
     float c = w->cache[id].wave_speed;
-    if (m->model == MPM_MODEL_SNOW) return c * sqrtf(snow_hardening(m, w->p.j[i]));
-    if (m->model == MPM_MODEL_FLUID) {
-        float J = w->p.j[i];
-        return J > 1.0f ? c * sqrtf(2.0f * J - 1.0f) : c;
-    }
+    if (m->model == MPM_MODEL_SNOW) return c * sqrtf(snow_hardening(m, j));
+    if (m->model == MPM_MODEL_FLUID) return j > 1.0f ? c * sqrtf(2.0f * j - 1.0f) : c;
     return c;
 }

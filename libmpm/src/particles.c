@@ -98,6 +98,15 @@ static uint64_t mix(uint64_t z) {
 }
 static float unit(uint64_t h) { return (float)(h >> 40) * (1.0f / 16777216.0f); }
 
+/* floor(v) clamped to [lo, hi] without converting an out-of-range float to int
+ * (undefined behaviour for huge or infinite v: a region far outside the domain). */
+static int cell_clamp(float v, int lo, int hi) {
+    float f = floorf(v);
+    if (!(f >= (float)lo)) return lo;
+    if (f >= (float)hi) return hi;
+    return (int)f;
+}
+
 /* Generate the fill samples of shape s; with out == NULL only count them. */
 static int fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint32_t seed, float *out) {
     float bx0, by0, bx1, by1;
@@ -107,8 +116,8 @@ static int fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint
     } else {
         bx0 = s->x0; bx1 = s->x1; by0 = s->y0; by1 = s->y1;
     }
-    int cx0 = (int)fmaxf(1.0f, floorf(bx0 * w->inv_dx)), cx1 = (int)fminf((float)(w->nx - 2), floorf(bx1 * w->inv_dx));
-    int cy0 = (int)fmaxf(1.0f, floorf(by0 * w->inv_dx)), cy1 = (int)fminf((float)(w->ny - 2), floorf(by1 * w->inv_dx));
+    int cx0 = cell_clamp(bx0 * w->inv_dx, 1, w->nx - 1), cx1 = cell_clamp(bx1 * w->inv_dx, 0, w->nx - 2);
+    int cy0 = cell_clamp(by0 * w->inv_dx, 1, w->ny - 1), cy1 = cell_clamp(by1 * w->inv_dx, 0, w->ny - 2);
     /* Stratified: the cell is cut into sx x sy sub-cells and per_cell of them
      * (chosen by the hash when sx*sy > per_cell) get one jittered sample each. */
     int sx = (int)ceilf(sqrtf((float)per_cell));
@@ -388,15 +397,17 @@ int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
 
 void mpm__refresh_stats(mpmWorld *w) {
     const mpmParticles *p = &w->p;
-    double ke = 0.0, mass = 0.0;
-    float vmax2 = 0.0f, jmin = 1.0f, jmax = 1.0f;
+    /* In double: a finite float speed above ~1.8e19 m/s squares to Inf in float
+     * (found by fuzz/fuzz_api.c), and the stats must stay finite. */
+    double ke = 0.0, mass = 0.0, vmax2 = 0.0;
+    float jmin = 1.0f, jmax = 1.0f;
     if (p->count > 0) jmin = 1e30f, jmax = -1e30f;
     for (int i = 0; i < p->count; i++) {
         double m = (double)p->vol[i] * w->def.materials[p->mat[i]].density;
-        float v2 = p->vx[i] * p->vx[i] + p->vy[i] * p->vy[i];
+        double v2 = (double)p->vx[i] * p->vx[i] + (double)p->vy[i] * p->vy[i];
         ke += 0.5 * m * v2;
         mass += m;
-        vmax2 = fmaxf(vmax2, v2);
+        vmax2 = fmax(vmax2, v2);
         float J = particle_j(w, i);
         jmin = fminf(jmin, J);
         jmax = fmaxf(jmax, J);
@@ -404,7 +415,7 @@ void mpm__refresh_stats(mpmWorld *w) {
     w->stats.particle_count = p->count;
     w->stats.kinetic_energy = ke;
     w->stats.total_mass = mass;
-    w->stats.max_speed = sqrtf(vmax2);
+    w->stats.max_speed = (float)sqrt(vmax2);
     w->stats.min_j = jmin;
     w->stats.max_j = jmax;
 }

@@ -8,8 +8,10 @@
 #include <string.h>
 
 int mpm__cell_solid(const mpmWorld *w, double x, double y) {
-    if (!(x >= 0.0 && y >= 0.0)) return 1;
-    int cx = (int)(x * (double)w->inv_dx), cy = (int)(y * (double)w->inv_dx);
+    double gx = x * (double)w->inv_dx, gy = y * (double)w->inv_dx;
+    /* outside (or NaN/Inf) counts as solid; test before converting to int */
+    if (!(gx >= 0.0 && gy >= 0.0 && gx < (double)w->nx && gy < (double)w->ny)) return 1;
+    int cx = (int)gx, cy = (int)gy;
     if (cx >= w->nx || cy >= w->ny) return 1;
     return w->solid[(size_t)cy * w->nx + cx] != 0;
 }
@@ -76,6 +78,15 @@ static void evict_particles(mpmWorld *w) {
     mpm__refresh_stats(w);
 }
 
+/* floor(v) clamped to [lo, hi] without converting an out-of-range float to int
+ * (undefined behaviour for a huge or infinite v: a region far outside the domain). */
+static int cell_clamp(float v, int lo, int hi) {
+    float f = floorf(v);
+    if (!(f >= (float)lo)) return lo;
+    if (f >= (float)hi) return hi;
+    return (int)f;
+}
+
 static int set_shape(mpmWorld *w, const mpmShape *s, int tag, uint32_t where) {
     if (!w) return MPM_ERR_NULL;
     int st = mpm__shape_check(w, s);
@@ -84,8 +95,8 @@ static int set_shape(mpmWorld *w, const mpmShape *s, int tag, uint32_t where) {
         return mpm__fail(w, MPM_ERR_INVALID, "solid tag must be in 0..%d (got %d)", MPM_SOLID_BORDER - 1, tag);
     float bx0 = s->circle ? s->x0 - s->x1 : s->x0, bx1 = s->circle ? s->x0 + s->x1 : s->x1;
     float by0 = s->circle ? s->y0 - s->x1 : s->y0, by1 = s->circle ? s->y0 + s->x1 : s->y1;
-    int x0 = (int)fmaxf(1.0f, floorf(bx0 * w->inv_dx)), x1 = (int)fminf((float)(w->nx - 2), floorf(bx1 * w->inv_dx));
-    int y0 = (int)fmaxf(1.0f, floorf(by0 * w->inv_dx)), y1 = (int)fminf((float)(w->ny - 2), floorf(by1 * w->inv_dx));
+    int x0 = cell_clamp(bx0 * w->inv_dx, 1, w->nx - 1), x1 = cell_clamp(bx1 * w->inv_dx, 0, w->nx - 2);
+    int y0 = cell_clamp(by0 * w->inv_dx, 1, w->ny - 1), y1 = cell_clamp(by1 * w->inv_dx, 0, w->ny - 2);
     int changed = 0, filled = 0;
     for (int y = y0; y <= y1; y++)
         for (int x = x0; x <= x1; x++) {
@@ -151,7 +162,11 @@ int mpm_solid_get(const mpmWorld *cw, float x, float y) {
     if (!mpm__finite(x) || !mpm__finite(y)) return mpm__fail(w, MPM_ERR_INVALID, "point must be finite");
     if (x < 0.0f || y < 0.0f || x >= (float)w->nx * w->dx || y >= (float)w->ny * w->dx)
         return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "point (%g, %g) is outside the domain", (double)x, (double)y);
-    int cx = (int)(x * w->inv_dx), cy = (int)(y * w->inv_dx);
+    /* The same cell mapping as mpm__cell_solid (in double): in float, a point just
+     * below a cell edge (y = 0.26f with dx = 0.01) can round up into the next
+     * cell, and a particle the step keeps out of a solid cell would be reported
+     * inside it (found by the soak in tests/stress/soak.c). */
+    int cx = (int)((double)x * (double)w->inv_dx), cy = (int)((double)y * (double)w->inv_dx);
     if (cx >= w->nx) cx = w->nx - 1;
     if (cy >= w->ny) cy = w->ny - 1;
     return w->solid[(size_t)cy * w->nx + cx];

@@ -180,7 +180,8 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     w->key = malloc(sizeof(int) * (size_t)def->capacity);
     w->perm = malloc(sizeof(int) * (size_t)def->capacity);
     w->scratch = malloc(sizeof(double) * (size_t)def->capacity);
-    if (!ok || !w->grid || !w->solid || !w->normal || !w->band_start || !w->block_count || !w->key || !w->perm || !w->scratch) {
+    if (!ok || !w->grid || !w->solid || !w->normal || !w->band_start || !w->block_count || !w->key || !w->perm || !w->scratch ||
+        mpm__step_alloc(w) != MPM_OK) {
         mpm_world_destroy(w);
         return MPM_ERR_NOMEM;
     }
@@ -207,6 +208,7 @@ void mpm_world_destroy(mpmWorld *w) {
     free(w->key);
     free(w->perm);
     free(w->scratch);
+    mpm__step_free(w);
     free(w);
 }
 

@@ -1,0 +1,376 @@
+/* libmpm benchmark (issue 6), through the public API only.
+ *
+ *   build/bench [-r runs] [-t t1,t2,...] [-s scene,...] [-l level] [-o out.csv] [-q]
+ *
+ * Scenes:
+ *   water128  the mpm88 scene: 8192 water particles in a square block
+ *             [0.2, 0.6]^2 falling at (0, -1) m/s, 128x128 cells of 1/128 m
+ *   water256  the same with 32768 particles on 256x256 cells of 1/256 m
+ *   mixed     mpm99-like: water, jelly and snow blocks (3000 each) plus a
+ *             3000-particle sand block, 128x128
+ *   sparse    water128 placed in the corner of a 1024x1024 domain (same cells,
+ *             same particles); compared against water128
+ *   game      the largest TaiCro level (levels/12.level by default), with the
+ *             game's materials, after the scene has settled: most sand at rest
+ *
+ * Every measurement starts from a fresh world, warms up, then times a fixed
+ * number of steps with omp_get_wtime; the reported figure is the median of the
+ * runs. Throughput is particles x substeps / wall time (M particle-substeps/s).
+ * The final state hash of every run is compared across thread counts: the
+ * library promises bit-identical results for any thread count.
+ * On a shared machine wall time suffers from other load; the process CPU time
+ * (CLOCK_PROCESS_CPUTIME_ID, all threads, spin-waits included) is reported as
+ * well, and the fastest run ("best"): a 1-thread CPU figure is load-independent.
+ */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
+#include "mpm.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define MAX_RUNS 31
+#define MAX_THREADS 8
+
+typedef struct Scene {
+    const char *name;
+    const char *what;
+    int (*build)(mpmWorld **w, int threads, const char *level);
+    float frame_dt;   /* seconds per step call */
+    int warm_frames;  /* untimed steps first */
+    int frames;       /* timed steps */
+} Scene;
+
+/* ---- small helpers ---------------------------------------------------------- */
+
+static uint32_t rng_next(uint32_t *s) {
+    *s ^= *s << 13;
+    *s ^= *s >> 17;
+    *s ^= *s << 5;
+    return *s;
+}
+static float rng_unit(uint32_t *s) { return (float)(rng_next(s) >> 8) * (1.0f / 16777216.0f); }
+
+static int check(int rc, const char *what, mpmWorld *w) {
+    if (rc < 0) {
+        fprintf(stderr, "bench: %s failed: %s (%s)\n", what, mpm_status_string(rc), w ? mpm_world_last_error(w) : "");
+        exit(1);
+    }
+    return rc;
+}
+
+static mpmWorld *create(const mpmWorldDef *d) {
+    mpmWorld *w = NULL;
+    check(mpm_world_create(d, &w), "mpm_world_create", NULL);
+    return w;
+}
+
+/* A uniformly random square block of n particles, like mpm88's init(). */
+static void add_block(mpmWorld *w, int material, int n, float x0, float y0, float side, float vx, float vy,
+                      uint32_t seed) {
+    float *xy = malloc(sizeof(float) * 2 * (size_t)n), *v = malloc(sizeof(float) * 2 * (size_t)n);
+    if (!xy || !v) {
+        fprintf(stderr, "bench: out of memory\n");
+        exit(1);
+    }
+    uint32_t s = seed ? seed : 1;
+    for (int i = 0; i < n; i++) {
+        xy[2 * i] = x0 + side * rng_unit(&s);
+        xy[2 * i + 1] = y0 + side * rng_unit(&s);
+        v[2 * i] = vx;
+        v[2 * i + 1] = vy;
+    }
+    check(mpm_particles_add(w, material, n, xy, v), "mpm_particles_add", w);
+    free(xy);
+    free(v);
+}
+
+/* ---- scenes ------------------------------------------------------------------ */
+
+/* mpm88: 8192 particles per 128^2 cells in [0.2, 0.6]^2 of a unit domain. The
+ * block is given in cells so that the sparse scene keeps the very same cells. */
+static int build_water(mpmWorld **out, int threads, int cells, int domain, int n) {
+    mpmWorldDef d = mpm_world_default();
+    d.grid_width = d.grid_height = domain;
+    d.cell_size = 1.0f / (float)cells;
+    d.capacity = n;
+    d.threads = threads;
+    mpmWorld *w = create(&d);
+    add_block(w, MPM_WATER, n, 0.2f, 0.2f, 0.4f, 0.0f, -1.0f, 0x1234567u);
+    *out = w;
+    return n;
+}
+static int build_water128(mpmWorld **w, int t, const char *l) { (void)l; return build_water(w, t, 128, 128, 8192); }
+static int build_water256(mpmWorld **w, int t, const char *l) { (void)l; return build_water(w, t, 256, 256, 32768); }
+static int build_sparse(mpmWorld **w, int t, const char *l) { (void)l; return build_water(w, t, 128, 1024, 8192); }
+
+/* mpm99's three blocks (water low, jelly above, snow on top) plus sand at the left. */
+static int build_mixed(mpmWorld **out, int threads, const char *level) {
+    (void)level;
+    mpmWorldDef d = mpm_world_default();
+    d.capacity = 12000;
+    d.threads = threads;
+    mpmWorld *w = create(&d);
+    add_block(w, MPM_WATER, 3000, 0.30f, 0.05f, 0.2f, 0.0f, 0.0f, 11u);
+    add_block(w, MPM_JELLY, 3000, 0.40f, 0.37f, 0.2f, 0.0f, 0.0f, 12u);
+    add_block(w, MPM_SNOW, 3000, 0.50f, 0.69f, 0.2f, 0.0f, 0.0f, 13u);
+    add_block(w, MPM_SAND, 3000, 0.05f, 0.05f, 0.2f, 0.0f, 0.0f, 14u);
+    *out = w;
+    return 12000;
+}
+
+/* The game: a TaiCro level file ("map:" then 54 rows of 96 characters; '#' rock,
+ * '.' dirt, '=' pipe are solid; 'w' water, 'p' poison, 's' sand become 4
+ * particles per cell of the 2x2 cells a character covers), with the game's
+ * world settings (game/play.h): 192x108 cells of 1 cm, gravity 60 cells/s^2,
+ * wave speed 110 cells/s, CFL 0.5, friction 0.2. */
+#define LVL_W 96
+#define LVL_H 54
+static int build_game(mpmWorld **out, int threads, const char *level) {
+    FILE *f = fopen(level, "r");
+    if (!f) return -1;
+    char map[LVL_H][LVL_W + 1];
+    memset(map, ' ', sizeof map);
+    char line[1024];
+    int in_map = 0, rows = 0;
+    while (fgets(line, sizeof line, f) && rows < LVL_H) {
+        if (!in_map) {
+            in_map = strncmp(line, "map:", 4) == 0;
+            continue;
+        }
+        size_t k = strcspn(line, "\r\n");
+        for (size_t c = 0; c < LVL_W; c++) map[rows][c] = c < k ? line[c] : ' ';
+        rows++;
+    }
+    fclose(f);
+    if (rows < LVL_H) return -1;
+    const int W = 2 * LVL_W, H = 2 * LVL_H;
+    const float dx = 0.01f, c = 110.0f * dx;
+    mpmWorldDef d = mpm_world_default();
+    d.grid_width = W;
+    d.grid_height = H;
+    d.cell_size = dx;
+    d.gravity[1] = -60.0f * dx;
+    d.cfl = 0.5f;
+    d.max_substep = 1.0f / 60.0f;
+    d.max_substeps = 200;
+    d.threads = threads;
+    d.boundary = MPM_BOUNDARY_SEPARATE;
+    d.friction = 0.2f;
+    d.capacity = 4 * W * H;
+    for (int i = 0; i < MPM_MAX_MATERIALS; i++) memset(&d.materials[i], 0, sizeof d.materials[i]);
+    d.materials[0] = mpm_material_water();
+    d.materials[0].bulk_modulus = 1000.0f * c * c;
+    d.materials[1] = mpm_material_sand();
+    d.materials[1].density = 1500.0f;
+    d.materials[1].youngs_modulus = 1500.0f * c * c * 1.3f * 0.4f / 0.7f;
+    d.materials[1].friction_angle = 35.0f;
+    d.materials[2] = d.materials[0]; /* poison */
+    mpmWorld *w = create(&d);
+    uint8_t *tags = calloc((size_t)W * H, 1);
+    float *xy[3];
+    int n[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) xy[k] = malloc(sizeof(float) * 2 * 4 * (size_t)W * H);
+    uint32_t s = 0x2545F491u;
+    for (int r = 0; r < LVL_H; r++)
+        for (int col = 0; col < LVL_W; col++) {
+            char ch = map[r][col];
+            int tag = ch == '#' ? 1 : ch == '.' ? 2 : ch == '=' ? 3 : 0;
+            int mat = ch == 'w' ? 0 : ch == 's' ? 1 : ch == 'p' ? 2 : -1;
+            for (int sy = 0; sy < 2; sy++)
+                for (int sx = 0; sx < 2; sx++) {
+                    int gx = 2 * col + sx, gy = 2 * (LVL_H - 1 - r) + sy;
+                    if (gx <= 0 || gy <= 0 || gx >= W - 1 || gy >= H - 1) continue;
+                    tags[(size_t)gy * W + gx] = (uint8_t)tag;
+                    if (mat < 0) continue;
+                    for (int q = 0; q < 4; q++) {
+                        float fx = ((float)(q % 2) + 0.15f + 0.7f * rng_unit(&s)) * 0.5f;
+                        float fy = ((float)(q / 2) + 0.15f + 0.7f * rng_unit(&s)) * 0.5f;
+                        xy[mat][2 * n[mat]] = ((float)gx + fx) * dx;
+                        xy[mat][2 * n[mat] + 1] = ((float)gy + fy) * dx;
+                        n[mat]++;
+                    }
+                }
+        }
+    check(mpm_solid_set_map(w, tags, (size_t)W * H), "mpm_solid_set_map", w);
+    int total = 0;
+    for (int k = 0; k < 3; k++) {
+        if (n[k]) total += check(mpm_particles_add(w, k, n[k], xy[k], NULL), "mpm_particles_add", w);
+        free(xy[k]);
+    }
+    free(tags);
+    *out = w;
+    return total;
+}
+
+static const Scene scenes[] = {
+    {"water128", "mpm88 water, 8192 p, 128^2", build_water128, 1.0f / 60.0f, 3, 12},
+    {"water256", "mpm88 water, 32768 p, 256^2", build_water256, 1.0f / 60.0f, 2, 3},
+    {"mixed", "water+jelly+snow+sand, 12000 p, 128^2", build_mixed, 1.0f / 60.0f, 3, 8},
+    {"sparse", "water128 in a 1024^2 domain", build_sparse, 1.0f / 60.0f, 3, 12},
+    {"game", "largest game level, settled", build_game, 1.0f / 60.0f, 90, 60},
+};
+#define NSCENES ((int)(sizeof scenes / sizeof scenes[0]))
+
+/* ---- measurement --------------------------------------------------------------- */
+
+typedef struct Result {
+    int ok, particles;
+    double seconds;      /* median wall time of the timed steps */
+    double best;         /* fastest run, wall */
+    double cpu;          /* median process CPU time of the timed steps */
+    long long substeps;  /* substeps in the timed steps */
+    uint64_t hash;       /* final state hash (same for every run) */
+    int hash_stable;     /* every run ended in the same state */
+} Result;
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* sorts v */
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof v[0], cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double cpu_seconds(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static Result measure(const Scene *sc, int threads, int runs, const char *level) {
+    Result r;
+    memset(&r, 0, sizeof r);
+    double t[MAX_RUNS], c[MAX_RUNS];
+    r.hash_stable = 1;
+    for (int k = 0; k < runs; k++) {
+        mpmWorld *w = NULL;
+        int n = sc->build(&w, threads, level);
+        if (n < 0) return r;
+        for (int f = 0; f < sc->warm_frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+        mpmStats st;
+        mpm_world_get_stats(w, &st);
+        long long s0 = st.total_substeps;
+        double c0 = cpu_seconds(), t0 = omp_get_wtime();
+        for (int f = 0; f < sc->frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+        t[k] = omp_get_wtime() - t0;
+        c[k] = cpu_seconds() - c0;
+        mpm_world_get_stats(w, &st);
+        uint64_t h = mpm_world_hash(w);
+        if (k == 0) r.hash = h;
+        else if (h != r.hash) r.hash_stable = 0;
+        r.substeps = st.total_substeps - s0;
+        r.particles = n;
+        mpm_world_destroy(w);
+    }
+    r.seconds = median(t, runs);
+    r.best = t[0];
+    r.cpu = median(c, runs);
+    r.ok = 1;
+    return r;
+}
+
+/* ---- main ----------------------------------------------------------------------- */
+
+static int wanted(const char *list, const char *name) {
+    if (!list) return 1;
+    size_t n = strlen(name);
+    for (const char *p = list; *p;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (len == n && strncmp(p, name, n) == 0) return 1;
+        if (!e) break;
+        p = e + 1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    int runs = 5, nthreads = 2, threads[MAX_THREADS] = {1, 2};
+    const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv";
+    for (int a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "-s") && a + 1 < argc) only = argv[++a];
+        else if (!strcmp(argv[a], "-l") && a + 1 < argc) level = argv[++a];
+        else if (!strcmp(argv[a], "-o") && a + 1 < argc) csv = argv[++a];
+        else if (!strcmp(argv[a], "-t") && a + 1 < argc) {
+            nthreads = 0;
+            for (char *p = argv[++a]; *p && nthreads < MAX_THREADS;) {
+                threads[nthreads++] = (int)strtol(p, &p, 10);
+                if (*p == ',') p++;
+                else break;
+            }
+        } else {
+            fprintf(stderr, "usage: %s [-r runs] [-t 1,2] [-s water128,water256,mixed,sparse,game] [-l level] [-o csv]\n",
+                    argv[0]);
+            return 2;
+        }
+    }
+    if (runs < 1) runs = 1;
+    if (runs > MAX_RUNS) runs = MAX_RUNS;
+    if (nthreads < 1) return 2;
+
+    printf("libmpm %s benchmark: median of %d runs, threads", mpm_version(), runs);
+    for (int k = 0; k < nthreads; k++) printf(" %d", threads[k]);
+    printf(" (OpenMP max %d, %d procs)\n\n", omp_get_max_threads(), omp_get_num_procs());
+    printf("%-9s %6s %3s %8s %9s %8s %8s %8s %8s %7s %5s  %s\n", "scene", "parts", "thr", "substeps", "ms/frame",
+           "wall s", "Mpss", "best", "cpu", "speedup", "det", "notes");
+    printf("%-9s %6s %3s %8s %9s %8s %8s %8s %8s %7s %5s\n", "", "", "", "", "(median)", "(median)", "(median)", "Mpss",
+           "Mpss/cpu", "(wall)", "");
+
+    FILE *out = fopen(csv, "w");
+    if (out)
+        fprintf(out, "scene,particles,threads,substeps,frames,seconds,ms_per_frame,mpss,best_mpss,cpu_seconds,mpss_per_cpu,"
+                     "speedup,same_hash_all_threads,note\n");
+    else fprintf(stderr, "bench: cannot write %s; table only\n", csv);
+
+    double water128_s[MAX_THREADS] = {0};
+    int failed = 0;
+    for (int s = 0; s < NSCENES; s++) {
+        const Scene *sc = &scenes[s];
+        if (!wanted(only, sc->name)) continue;
+        Result res[MAX_THREADS];
+        for (int k = 0; k < nthreads; k++) res[k] = measure(sc, threads[k], runs, level);
+        if (!res[0].ok) {
+            printf("%-9s skipped (cannot read %s)\n", sc->name, level);
+            continue;
+        }
+        int det = 1;
+        for (int k = 0; k < nthreads; k++) det &= res[k].hash_stable && res[k].hash == res[0].hash;
+        failed |= !det;
+        for (int k = 0; k < nthreads; k++) {
+            const Result *r = &res[k];
+            double mpss = (double)r->particles * (double)r->substeps / r->seconds * 1e-6;
+            double msf = 1e3 * r->seconds / sc->frames;
+            double work = (double)r->particles * (double)r->substeps * 1e-6;
+            double best = work / r->best, percpu = work / r->cpu;
+            double sp = res[0].seconds / r->seconds;
+            char note[96] = "";
+            if (!strcmp(sc->name, "water128")) water128_s[k] = r->seconds;
+            if (!strcmp(sc->name, "sparse") && water128_s[k] > 0.0)
+                snprintf(note, sizeof note, "%.2fx the time of water128", r->seconds / water128_s[k]);
+            printf("%-9s %6d %3d %8lld %9.2f %8.3f %8.2f %8.2f %8.2f %6.2fx %5s  %s\n", sc->name, r->particles, threads[k],
+                   r->substeps, msf, r->seconds, mpss, best, percpu, sp, det ? "same" : "DIFF", note);
+            if (out)
+                fprintf(out, "%s,%d,%d,%lld,%d,%.6f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%d,%s\n", sc->name, r->particles, threads[k],
+                        r->substeps, sc->frames, r->seconds, msf, mpss, best, r->cpu, percpu, sp, det, note);
+        }
+        fflush(stdout);
+    }
+    if (out) {
+        fclose(out);
+        printf("\nwrote %s\n", csv);
+    }
+    if (failed) {
+        fprintf(stderr, "bench: final state differs between thread counts or runs\n");
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,39 @@
+# bench/bench.mk - the performance benchmark (issue 6), included by the root
+# Makefile, which defines CC, WARN, BUILD, LIB_A and INCLUDE.
+#
+#   make bench         build $(BUILD)/bench and run every scene at 1 and 2 threads;
+#                      prints a table and writes $(BUILD)/bench.csv
+#   make bench BENCH_ARGS="-r 7 -s water128,game"   other options (see bench/bench.c)
+#   make bench-peers   the same water and mixed scenes in Taichi on the CPU
+#                      (bench/peers.py, in a venv under $(BUILD)); skipped with a
+#                      message if Taichi cannot be installed
+
+BENCH      := $(BUILD)/bench
+BENCH_ARGS ?=
+
+.PHONY: bench bench-build bench-peers
+
+$(BENCH): bench/bench.c $(LIB_A) $(INCLUDE)/mpm.h
+	@mkdir -p $(BUILD)
+	$(CC) $(WARN) -O2 -fopenmp -I$(INCLUDE) bench/bench.c $(LIB_A) -fopenmp -lm -o $@
+
+bench-build: $(BENCH)
+
+bench: $(BENCH)
+	$(BENCH) -o $(BUILD)/bench.csv $(BENCH_ARGS)
+
+PEERS_VENV := $(BUILD)/peers-venv
+PEERS_CSV  := $(BUILD)/bench_peers.csv
+PEERS_CMP  := $(BUILD)/bench_for_peers.csv
+
+bench-peers: $(BENCH)
+	@if [ ! -x $(PEERS_VENV)/bin/python ] || ! $(PEERS_VENV)/bin/python -c 'import taichi' >/dev/null 2>&1; then \
+	  python3 -m venv $(PEERS_VENV) >/dev/null 2>&1 && $(PEERS_VENV)/bin/python -m pip install -q taichi==1.7.4 >/dev/null 2>&1; \
+	fi; \
+	if ! $(PEERS_VENV)/bin/python -c 'import taichi' >/dev/null 2>&1; then \
+	  echo "bench-peers: Taichi could not be installed into $(PEERS_VENV); skipping the peer comparison"; exit 0; \
+	fi; \
+	rm -f $(PEERS_CSV); \
+	$(BENCH) -s water128,water256,mixed -o $(PEERS_CMP) $(BENCH_ARGS) && \
+	for t in 1 2; do TI_LOG_LEVEL=warn $(PEERS_VENV)/bin/python bench/peers.py --threads $$t --csv $(PEERS_CSV) || exit 1; done && \
+	$(PEERS_VENV)/bin/python bench/peers.py --compare $(PEERS_CMP) --csv $(PEERS_CSV)
