@@ -1,0 +1,56 @@
+# TaiCro, the game (issue 4). Included by the root Makefile, which defines CC,
+# WARN, BUILD, LIB_A, INCLUDE and deps-check.
+#   make game         build $(BUILD)/taicro
+#   make play         build and run it in a window
+#   make test-game    loader/unit tests + every level's solution replay (must win)
+#                     and a no-digging run (must not win)
+#   make screenshots  write docs/screenshots/*.png
+
+GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/image.c
+GAME_SRC      := $(GAME_CORE_SRC) game/play.c game/render.c game/canvas.c game/font.c game/main.c
+GAME_HDR      := $(wildcard game/*.h)
+GAME_CFLAGS   := $(WARN) -O2 -fopenmp -I$(INCLUDE)
+TAICRO        := $(BUILD)/taicro
+GAME_UNITS    := $(BUILD)/taicro_units
+GAME_SHOTS    := docs/screenshots
+
+.PHONY: game play test-game test-game-units test-game-levels screenshots
+
+game: $(TAICRO)
+
+$(TAICRO): $(GAME_SRC) $(GAME_HDR) $(LIB_A) libmpm/include/mpm.h | deps-check
+	$(CC) $(GAME_CFLAGS) $$(pkg-config --cflags sdl2) $(GAME_SRC) $(LIB_A) $$(pkg-config --libs sdl2) -fopenmp -lm -o $@
+
+# The unit tests cover the SDL-free, libmpm-free modules and run under the
+# address and undefined-behaviour sanitizers.
+$(GAME_UNITS): game/test_units.c $(GAME_CORE_SRC) $(GAME_HDR)
+	@mkdir -p $(BUILD)
+	$(CC) $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all game/test_units.c $(GAME_CORE_SRC) -lm -o $@
+
+# Passive OpenMP waiting: on a busy 2-core machine, spinning worker threads make
+# libmpm's step several times slower (see game/README.md); override to taste.
+play: $(TAICRO)
+	OMP_WAIT_POLICY=$${OMP_WAIT_POLICY:-passive} $(TAICRO) --levels levels
+
+test-game-units: $(GAME_UNITS)
+	$(GAME_UNITS) levels
+
+test-game-levels: $(TAICRO)
+	game/test_levels.sh $(TAICRO) levels
+
+test-game: test-game-units test-game-levels
+	@echo "test-game: all TaiCro tests passed"
+
+# Headless runs exit 1 when the level is not (yet) won at the last frame; that
+# is fine for a picture, 2 (an error) is not.
+SHOT = $(TAICRO) --headless --quiet
+screenshots: $(TAICRO)
+	@mkdir -p $(GAME_SHOTS)
+	printf 'unlocked 7\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\n' > $(BUILD)/shot-progress.txt
+	$(SHOT) --menu --progress $(BUILD)/shot-progress.txt --screenshot $(GAME_SHOTS)/menu.png
+	$(SHOT) --level 3 --replay levels/03.solution --frames 150 --screenshot $(GAME_SHOTS)/level03-sand.png || [ $$? -eq 1 ]
+	$(SHOT) --level 8 --replay levels/08.solution --frames 200 --screenshot $(GAME_SHOTS)/level08-poison.png || [ $$? -eq 1 ]
+	$(SHOT) --level 10 --replay levels/10.solution --frames 440 --screenshot $(GAME_SHOTS)/level10-poison-rain.png || [ $$? -eq 1 ]
+	$(SHOT) --level 12 --replay levels/12.solution --frames 400 --screenshot $(GAME_SHOTS)/level12-flood.png || [ $$? -eq 1 ]
+	$(SHOT) --level 6 --replay levels/06.solution --screenshot $(GAME_SHOTS)/level06-clear.png
+	@ls -l $(GAME_SHOTS)

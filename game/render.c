@@ -1,0 +1,772 @@
+/* TaiCro renderer, see render.h. Everything is drawn in software into one pixel
+ * buffer; the expensive parts (terrain with its textures) are cached and redrawn
+ * only where digging changed cells. */
+#include "render.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- procedural noise --------------------------------------------------------- */
+
+static uint32_t hash3u(int x, int y, uint32_t seed)
+{
+    uint32_t h = (uint32_t)x * 374761393u + (uint32_t)y * 668265263u + seed * 2246822519u;
+    h = (h ^ (h >> 13)) * 1274126177u;
+    return h ^ (h >> 16);
+}
+
+static float hashf(int x, int y, uint32_t seed) { return (hash3u(x, y, seed) & 0xFFFFFF) * (1.0f / 16777216.0f); }
+
+static float vnoise(float x, float y, uint32_t seed)
+{
+    int xi = (int)floorf(x), yi = (int)floorf(y);
+    float fx = x - xi, fy = y - yi;
+    fx = fx * fx * (3 - 2 * fx);
+    fy = fy * fy * (3 - 2 * fy);
+    float a = hashf(xi, yi, seed), b = hashf(xi + 1, yi, seed);
+    float c = hashf(xi, yi + 1, seed), d = hashf(xi + 1, yi + 1, seed);
+    return a + (b - a) * fx + (c - a) * fy + (a - b - c + d) * fx * fy;
+}
+
+static float fbm(float x, float y, uint32_t seed, int oct)
+{
+    float s = 0, amp = 0.5f, norm = 0;
+    for (int i = 0; i < oct; i++) {
+        s += amp * vnoise(x, y, seed + (uint32_t)i * 101u);
+        norm += amp;
+        x = x * 2.03f + 17.1f;
+        y = y * 2.03f + 5.3f;
+        amp *= 0.5f;
+    }
+    return s / norm;
+}
+
+static uint32_t mixf(uint32_t a, uint32_t b, float t)
+{
+    if (t < 0) t = 0;
+    if (t > 1) t = 1;
+    return color_mix(a, b, (int)(t * 256));
+}
+
+static void make_textures(Renderer *r)
+{
+    int W = FIELD_W, H = FIELD_H;
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            size_t i = (size_t)y * W + x;
+            /* rock: cold layered stone with cracks */
+            float n = fbm(x / 26.0f, y / 20.0f, 11u, 4);
+            float crack = fabsf(vnoise(x / 14.0f, y / 11.0f, 29u) - 0.5f);
+            float strata = 0.5f + 0.5f * sinf(y * 0.21f + 6.0f * fbm(x / 60.0f, y / 60.0f, 3u, 2));
+            uint32_t rock = mixf(RGB(68, 70, 86), RGB(132, 134, 150), n * 0.8f + strata * 0.25f);
+            if (crack < 0.025f)
+                rock = color_scale(rock, 150);
+            if (hashf(x, y, 5u) < 0.05f)
+                rock = color_scale(rock, 300);
+            r->tex_rock[i] = rock;
+            /* dirt: warm earth with pebbles and speckles */
+            float d = fbm(x / 18.0f, y / 15.0f, 41u, 4);
+            uint32_t dirt = mixf(RGB(104, 64, 34), RGB(158, 104, 58), d);
+            int bx = x / 11, by = y / 11;
+            float pr = 1.2f + 2.2f * hashf(bx, by, 77u);
+            float pcx = bx * 11 + 2 + 7 * hashf(bx, by, 78u), pcy = by * 11 + 2 + 7 * hashf(bx, by, 79u);
+            float dd = (x + 0.5f - pcx) * (x + 0.5f - pcx) + (y + 0.5f - pcy) * (y + 0.5f - pcy);
+            if (hashf(bx, by, 80u) < 0.45f && dd < pr * pr)
+                dirt = hashf(bx, by, 81u) < 0.5f ? mixf(dirt, RGB(190, 150, 110), 0.55f) : color_scale(dirt, 170);
+            if (hashf(x, y, 83u) < 0.06f)
+                dirt = color_scale(dirt, 200);
+            r->tex_dirt[i] = dirt;
+            /* background: the dark dug-out cave wall */
+            float b = fbm(x / 40.0f, y / 30.0f, 97u, 3);
+            float band = 0.5f + 0.5f * sinf(y * 0.07f + 3.0f * b);
+            uint32_t bg = mixf(RGB(38, 26, 30), RGB(70, 48, 44), b * 0.85f + band * 0.15f);
+            bg = color_scale(bg, 256 - (int)(40.0f * y / H));
+            if (hashf(x, y, 99u) < 0.03f)
+                bg = color_scale(bg, 220);
+            r->tex_bg[i] = bg;
+            /* sand: bright grains */
+            float g = hashf(x, y, 131u);
+            uint32_t sand = mixf(RGB(214, 170, 96), RGB(246, 214, 140), g);
+            if (g < 0.08f)
+                sand = RGB(176, 128, 70);
+            sand = mixf(sand, RGB(200, 150, 80), 0.3f * fbm(x / 9.0f, y / 9.0f, 133u, 2));
+            r->tex_sand[i] = sand;
+            /* pipe: brushed steel with soft vertical and horizontal bands */
+            float s = 0.5f + 0.25f * sinf(x * 0.63f) + 0.25f * sinf(y * 0.63f);
+            uint32_t steel = mixf(RGB(78, 124, 110), RGB(150, 196, 176), s * 0.6f + 0.4f * hashf(x / 2, y, 151u));
+            r->tex_pipe[i] = steel;
+        }
+}
+
+int render_init(Renderer *r)
+{
+    memset(r, 0, sizeof *r);
+    size_t fp = (size_t)FIELD_W * FIELD_H, cells = (size_t)SIM_W * SIM_H;
+    r->c.w = WIN_W;
+    r->c.h = WIN_H;
+    r->c.px = calloc((size_t)WIN_W * WIN_H, 4);
+    r->terrain = calloc(fp, 4);
+    r->open = calloc(fp, 1);
+    r->tex_rock = malloc(fp * 4);
+    r->tex_dirt = malloc(fp * 4);
+    r->tex_bg = malloc(fp * 4);
+    r->tex_sand = malloc(fp * 4);
+    r->tex_pipe = malloc(fp * 4);
+    r->fw = calloc(cells, sizeof(float));
+    r->fp = calloc(cells, sizeof(float));
+    r->fs = calloc(cells, sizeof(float));
+    r->near = calloc(cells, 1);
+    if (!r->c.px || !r->terrain || !r->open || !r->tex_rock || !r->tex_dirt || !r->tex_bg || !r->tex_sand ||
+        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->near) {
+        render_free(r);
+        return -1;
+    }
+    make_textures(r);
+    return 0;
+}
+
+void render_free(Renderer *r)
+{
+    free(r->c.px);
+    free(r->terrain);
+    free(r->open);
+    free(r->tex_rock);
+    free(r->tex_dirt);
+    free(r->tex_bg);
+    free(r->tex_sand);
+    free(r->tex_pipe);
+    free(r->fw);
+    free(r->fp);
+    free(r->fs);
+    free(r->near);
+    for (int i = 0; i < MENU_MAX; i++)
+        free(r->thumbs[i]);
+    memset(r, 0, sizeof *r);
+}
+
+void render_reset(Renderer *r)
+{
+    r->terrain_for = NULL;
+    r->terrain_version = 0;
+}
+
+/* ---- terrain ------------------------------------------------------------------- */
+
+/* Indicator of a tag class at cell (gx, gy), with the map outside the domain solid. */
+static int cls_of(const uint8_t *solid, int gx, int gy)
+{
+    if (gx < 0 || gy < 0 || gx >= SIM_W || gy >= SIM_H)
+        return 1;
+    int t = solid[(size_t)gy * SIM_W + gx];
+    if (t == TAG_DIRT) return 2;
+    if (t == TAG_PIPE) return 3;
+    return t ? 1 : 0; /* rock, border and unknown tags draw as rock */
+}
+
+/* Bilinear weights of the three solid classes at field pixel (px, py) + offset. */
+static void solid_sample(const uint8_t *solid, float X, float Y, float v[4])
+{
+    float u = X - 0.5f, w = Y - 0.5f;
+    int i0 = (int)floorf(u), j0 = (int)floorf(w);
+    float fx = u - i0, fy = w - j0;
+    v[0] = v[1] = v[2] = v[3] = 0;
+    float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+    v[cls_of(solid, i0, j0)] += wt[0];
+    v[cls_of(solid, i0 + 1, j0)] += wt[1];
+    v[cls_of(solid, i0, j0 + 1)] += wt[2];
+    v[cls_of(solid, i0 + 1, j0 + 1)] += wt[3];
+}
+
+static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, int x1, int y1)
+{
+#pragma omp parallel for schedule(static)
+    for (int py = y0; py < y1; py++)
+        for (int px = x0; px < x1; px++) {
+            size_t i = (size_t)py * FIELD_W + px;
+            float X = (px + 0.5f) / PX_PER_CELL, Y = SIM_H - (py + 0.5f) / PX_PER_CELL;
+            float v[4];
+            solid_sample(solid, X, Y, v);
+            float s = v[1] + v[2] + v[3];
+            if (s >= 0.5f) {
+                int m = v[1] >= v[2] && v[1] >= v[3] ? 1 : v[2] >= v[3] ? 2 : 3;
+                uint32_t base = m == 1 ? r->tex_rock[i] : m == 2 ? r->tex_dirt[i] : r->tex_pipe[i];
+                if (m == 3) {
+                    /* a round metal pipe: shade across its run of pipe cells, with joints */
+                    int gx = px / PX_PER_CELL, gy = (int)Y;
+                    int a = gx, b = gx;
+                    while (a > 0 && gx - a < 24 && cls_of(solid, a - 1, gy) == 3)
+                        a--;
+                    while (b < SIM_W - 1 && b - gx < 24 && cls_of(solid, b + 1, gy) == 3)
+                        b++;
+                    float t = (X - a) / (float)(b + 1 - a);
+                    float sh = 0.45f + 0.75f * sinf(3.14159f * t);
+                    if (t > 0.22f && t < 0.34f)
+                        sh += 0.35f; /* highlight */
+                    if (py % 30 < 3)
+                        sh *= 0.7f;  /* joint */
+                    base = color_scale(RGB(96, 150, 128), (int)(sh * 256));
+                }
+                float up[4], dn[4];
+                solid_sample(solid, X, Y + 3.0f / PX_PER_CELL, up);
+                solid_sample(solid, X, Y - 3.0f / PX_PER_CELL, dn);
+                if (up[1] + up[2] + up[3] < 0.5f) /* lit top surface */
+                    base = m == 2 ? mixf(base, RGB(196, 150, 96), 0.55f) : color_scale(base, 320);
+                else if (dn[1] + dn[2] + dn[3] < 0.5f) /* shaded underside */
+                    base = color_scale(base, 190);
+                if (s < 0.58f)
+                    base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : RGB(30, 56, 48);
+                r->terrain[i] = base;
+                r->open[i] = 0;
+            } else {
+                /* background, darkened next to terrain (ambient occlusion) */
+                r->terrain[i] = color_scale(r->tex_bg[i], 256 - (int)(s * 200));
+                r->open[i] = 1;
+            }
+        }
+}
+
+static void update_terrain(Renderer *r, Play *p)
+{
+    if (r->terrain_for != p) {
+        terrain_region(r, p->solid, 0, 0, FIELD_W, FIELD_H);
+        r->terrain_for = p;
+        r->terrain_version = p->terrain_version;
+        p->dirty_x0 = 1;
+        p->dirty_x1 = 0; /* empty */
+        return;
+    }
+    if (r->terrain_version == p->terrain_version)
+        return;
+    if (p->dirty_x1 >= p->dirty_x0) {
+        int x0 = (p->dirty_x0 - 1) * PX_PER_CELL, x1 = (p->dirty_x1 + 2) * PX_PER_CELL;
+        int y0 = (SIM_H - 1 - p->dirty_y1 - 1) * PX_PER_CELL, y1 = (SIM_H - p->dirty_y0 + 1) * PX_PER_CELL;
+        if (x0 < 0) x0 = 0;
+        if (y0 < 0) y0 = 0;
+        if (x1 > FIELD_W) x1 = FIELD_W;
+        if (y1 > FIELD_H) y1 = FIELD_H;
+        terrain_region(r, p->solid, x0, y0, x1, y1);
+    }
+    p->dirty_x0 = 1;
+    p->dirty_x1 = 0;
+    r->terrain_version = p->terrain_version;
+}
+
+/* ---- fluids and sand ------------------------------------------------------------ */
+
+static void blur(const float *src, float *dst, float *tmp)
+{
+    for (int y = 0; y < SIM_H; y++)
+        for (int x = 0; x < SIM_W; x++) {
+            int xl = x > 0 ? x - 1 : x, xr = x < SIM_W - 1 ? x + 1 : x;
+            const float *row = src + (size_t)y * SIM_W;
+            tmp[(size_t)y * SIM_W + x] = 0.25f * row[xl] + 0.5f * row[x] + 0.25f * row[xr];
+        }
+    for (int y = 0; y < SIM_H; y++) {
+        int yd = y > 0 ? y - 1 : y, yu = y < SIM_H - 1 ? y + 1 : y;
+        for (int x = 0; x < SIM_W; x++)
+            dst[(size_t)y * SIM_W + x] = 0.25f * tmp[(size_t)yd * SIM_W + x] + 0.5f * tmp[(size_t)y * SIM_W + x] +
+                                         0.25f * tmp[(size_t)yu * SIM_W + x];
+    }
+}
+
+/* Bilinear sampling at pixel centres: the pixel grid is fixed, so the cell
+ * index and weight of every pixel column and row are tabulated once. */
+typedef struct Axis {
+    int i0[FIELD_W > FIELD_H ? FIELD_W : FIELD_H];
+    float f[FIELD_W > FIELD_H ? FIELD_W : FIELD_H];
+} Axis;
+static Axis ax_x, ax_y;
+static int axes_ready = 0;
+
+static void make_axes(void)
+{
+    for (int px = 0; px < FIELD_W; px++) {
+        float u = (px + 0.5f) / PX_PER_CELL - 0.5f;
+        int i = (int)floorf(u);
+        float f = u - i;
+        if (i < 0) { i = 0; f = 0; }
+        if (i > SIM_W - 2) { i = SIM_W - 2; f = 1; }
+        ax_x.i0[px] = i;
+        ax_x.f[px] = f;
+    }
+    for (int py = 0; py < FIELD_H; py++) {
+        float v = SIM_H - (py + 0.5f) / PX_PER_CELL - 0.5f;
+        int j = (int)floorf(v);
+        float f = v - j;
+        if (j < 0) { j = 0; f = 0; }
+        if (j > SIM_H - 2) { j = SIM_H - 2; f = 1; }
+        ax_y.i0[py] = j;
+        ax_y.f[py] = f;
+    }
+    axes_ready = 1;
+}
+
+#define FLUID_THR 0.42f
+#define SAND_THR 0.5f
+
+static void draw_fluids(Renderer *r, Play *p)
+{
+    size_t cells = (size_t)SIM_W * SIM_H;
+    float *tmp = malloc(cells * sizeof(float));
+    if (!tmp)
+        return;
+    if (!axes_ready)
+        make_axes();
+    blur(p->mass_water, r->fw, tmp);
+    blur(p->mass_poison, r->fp, tmp);
+    blur(p->mass_sand, r->fs, tmp);
+    free(tmp);
+    for (int y = 0; y < SIM_H; y++)
+        for (int x = 0; x < SIM_W; x++) {
+            float m = 0;
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++) {
+                    int xx = x + dx, yy = y + dy;
+                    if (xx < 0 || yy < 0 || xx >= SIM_W || yy >= SIM_H)
+                        continue;
+                    size_t k = (size_t)yy * SIM_W + xx;
+                    float v = r->fw[k] + r->fp[k] + r->fs[k];
+                    if (v > m)
+                        m = v;
+                }
+            r->near[(size_t)y * SIM_W + x] = m > 0.2f;
+        }
+    const uint32_t w_light = RGB(96, 186, 255), w_deep = RGB(24, 92, 208), w_rim = RGB(200, 236, 255);
+    const uint32_t p_light = RGB(206, 112, 232), p_deep = RGB(110, 30, 150), p_rim = RGB(244, 196, 255);
+    uint32_t *frame = r->c.px + (size_t)HUD_H * WIN_W;
+    const float *FW = r->fw, *FP = r->fp, *FS = r->fs;
+#pragma omp parallel for schedule(static)
+    for (int py = 0; py < FIELD_H; py++) {
+        int gy = SIM_H - 1 - py / PX_PER_CELL;
+        const uint8_t *nrow = r->near + (size_t)gy * SIM_W;
+        const uint8_t *orow = r->open + (size_t)py * FIELD_W;
+        uint32_t *frow = frame + (size_t)py * FIELD_W;
+        size_t rowbase = (size_t)ax_y.i0[py] * SIM_W;
+        float fy = ax_y.f[py];
+        for (int px = 0; px < FIELD_W; px++) {
+            if (!orow[px] || !nrow[px / PX_PER_CELL])
+                continue;
+            size_t k = rowbase + (size_t)ax_x.i0[px];
+            float fx = ax_x.f[px];
+            float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+            float fs = w00 * FS[k] + w10 * FS[k + 1] + w01 * FS[k + SIM_W] + w11 * FS[k + SIM_W + 1];
+            if (fs > SAND_THR) {
+                float t = (fs - SAND_THR) * 1.5f;
+                frow[px] = color_scale(r->tex_sand[(size_t)py * FIELD_W + px], 200 + (int)(40 * (t > 1 ? 1 : t)));
+                continue;
+            }
+            float fw = w00 * FW[k] + w10 * FW[k + 1] + w01 * FW[k + SIM_W] + w11 * FW[k + SIM_W + 1];
+            float fpz = w00 * FP[k] + w10 * FP[k + 1] + w01 * FP[k + SIM_W] + w11 * FP[k + SIM_W + 1];
+            float f = fw + fpz;
+            if (f <= FLUID_THR)
+                continue;
+            uint32_t c;
+            if (f < FLUID_THR + 0.06f) {
+                c = fpz < 0.02f * f ? w_rim : fpz > 0.98f * f ? p_rim : color_mix(w_rim, p_rim, (int)(256 * fpz / f));
+            } else {
+                int t = (int)((f - FLUID_THR) * (256 / 0.6f));
+                if (t > 256)
+                    t = 256;
+                uint32_t wc = color_mix(w_light, w_deep, t);
+                if (fpz < 0.02f * f)
+                    c = wc;
+                else
+                    c = color_mix(wc, color_mix(p_light, p_deep, t), (int)(256 * fpz / f));
+            }
+            frow[px] = color_mix(frow[px], c, 226);
+        }
+    }
+}
+
+static void draw_sand_grains(Renderer *r, Play *p)
+{
+    static const uint32_t pal[8] = {RGB(236, 196, 120), RGB(222, 178, 100), RGB(250, 222, 150), RGB(200, 150, 82),
+                                    RGB(230, 190, 110), RGB(184, 134, 72),  RGB(244, 206, 132), RGB(214, 166, 92)};
+    uint32_t *frame = r->c.px + (size_t)HUD_H * WIN_W;
+    const float scale = PX_PER_CELL / SIM_DX;
+    for (int k = 0; k < p->npart; k++) {
+        if (p->mat[k] != MAT_SAND)
+            continue;
+        int px = (int)(p->pos[2 * k] * scale) - 1;
+        int py = (int)(FIELD_H - p->pos[2 * k + 1] * scale) - 1;
+        uint32_t c = pal[(hash3u(k, 0, 7u) >> 5) & 7];
+        for (int dy = 0; dy < 2; dy++)
+            for (int dx = 0; dx < 2; dx++) {
+                int x = px + dx, y = py + dy;
+                if (x < 0 || y < 0 || x >= FIELD_W || y >= FIELD_H)
+                    continue;
+                size_t i = (size_t)y * FIELD_W + x;
+                if (r->open[i])
+                    frame[i] = (dx + dy == 2) ? color_scale(c, 200) : c;
+            }
+    }
+}
+
+/* ---- scene objects ------------------------------------------------------------------ */
+
+static int fx_of(float lx) { return (int)(lx * CELLS_PER_CHAR * PX_PER_CELL); }
+static int fy_of(float ly) { return (int)(ly * CELLS_PER_CHAR * PX_PER_CELL) + HUD_H; }
+
+static void draw_inlet(Renderer *r, const Play *p)
+{
+    const Level *L = p->lvl;
+    int x = fx_of((float)L->inlet_x), y = fy_of((float)L->inlet_y);
+    int w = L->inlet_w * CELLS_PER_CHAR * PX_PER_CELL, h = L->inlet_h * CELLS_PER_CHAR * PX_PER_CELL;
+    canvas_blend(&r->c, x, y, w, h, RGB(10, 12, 16), 150);
+    /* bouncing arrow into the pipe */
+    int cx = x + w / 2;
+    int bob = (int)(3 * sinf(r->anim * 0.12f));
+    uint32_t col = p->poison_in_pipe ? RGB(220, 80, 220) : RGB(120, 220, 255);
+    for (int k = 0; k < 6; k++)
+        canvas_blend(&r->c, cx - 6 + k, y + h / 2 - 8 + bob + k, 12 - 2 * k, 1, col, 180);
+    canvas_blend(&r->c, cx - 2, y + h / 2 - 16 + bob, 4, 8, col, 180);
+}
+
+static void draw_spouts(Renderer *r, const Play *p)
+{
+    const Level *L = p->lvl;
+    for (int i = 0; i < L->spout_count; i++) {
+        const LevelSpout *s = &L->spouts[i];
+        float cx = s->x * CELLS_PER_CHAR * PX_PER_CELL, cy = s->y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;
+        float sp = sqrtf(s->vx * s->vx + s->vy * s->vy);
+        float ux = s->vx / sp, uy = s->vy / sp;
+        /* nozzle: a steel disc pointing the way the fluid comes out */
+        canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 8, RGB(60, 90, 80), 256);
+        canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 6, RGB(150, 196, 176), 256);
+        int done = p->spout_emitted[i] >= s->total;
+        uint32_t core = s->fluid == FLUID_POISON ? RGB(150, 50, 180) : RGB(40, 120, 220);
+        canvas_disc(&r->c, cx - ux * 2, cy - uy * 2, 3.5f, done ? RGB(40, 40, 40) : core, 256);
+    }
+}
+
+static void draw_ducks(Renderer *r, const Play *p)
+{
+    const Level *L = p->lvl;
+    for (int d = 0; d < LEVEL_DUCKS; d++) {
+        int cx = fx_of(L->duck_x[d]), cy = fy_of(L->duck_y[d]);
+        if (p->duck[d] == DUCK_COLLECTED) {
+            int age = p->frame - p->duck_frame[d];
+            if (age < 50) { /* a sparkle and a rising +1 */
+                float rr = 6 + age * 0.6f;
+                canvas_ring(&r->c, (float)cx, (float)cy, rr, 2, RGB(255, 240, 140), 256 - age * 5);
+                canvas_text_centered(&r->c, cx, cy - 20 - age / 2, 2, RGB(255, 236, 120), "+1");
+            }
+            continue;
+        }
+        int bob = p->duck[d] == DUCK_WAITING ? (int)(1.5f * sinf(r->anim * 0.08f + d * 2.0f)) : 0;
+        canvas_duck(&r->c, cx - 16, cy - 13 + bob, 2, p->duck[d] == DUCK_POISONED ? 2 : 1);
+        if (p->duck[d] == DUCK_WAITING && p->duck_absorbed[d] > 0) {
+            int w = 28, fill = w * p->duck_absorbed[d] / L->duck_need;
+            canvas_fill(&r->c, cx - w / 2 - 1, cy + 15, w + 2, 5, RGB(20, 20, 30));
+            canvas_fill(&r->c, cx - w / 2, cy + 16, fill, 3, RGB(90, 190, 255));
+        }
+    }
+}
+
+/* ---- HUD and overlays ------------------------------------------------------------------ */
+
+static const char *croc_sprite[12] = {
+    "....ww....ww............",
+    "...wkkw..wkkw...........",
+    "...gwwg..gwwg...........",
+    "..gggggggggggggggggg....",
+    ".gGGGGGGGGGGGGGGGGGGGg..",
+    ".gGGGGGGGGGGGGGGGGGGGGg.",
+    ".ggwgwgwgwgwgwgwgwgwgg..",
+    "bbbbbbbbbbbbbbbbbbbbbbbb",
+    "TTTTTTTTTTTTTTTTTTTTTTTT",
+    ".TTTTTTTTTTTTTTTTTTTTTT.",
+    "..TTTTTTTTTTTTTTTTTTTT..",
+    "...TT..............TT...",
+};
+
+static void draw_croc(Canvas *c, int x, int y, int scale)
+{
+    for (int j = 0; j < 12; j++)
+        for (int i = 0; i < 24; i++) {
+            uint32_t col;
+            switch (croc_sprite[j][i]) {
+            case 'g': col = RGB(40, 120, 60); break;
+            case 'G': col = RGB(80, 180, 90); break;
+            case 'w': col = RGB(250, 250, 240); break;
+            case 'k': col = RGB(20, 20, 20); break;
+            case 'b': col = RGB(90, 190, 255); break;
+            case 'T': col = RGB(236, 236, 244); break;
+            default: continue;
+            }
+            canvas_fill(c, x + i * scale, y + j * scale, scale, scale, col);
+        }
+}
+
+static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    for (int y = 0; y < HUD_H; y++)
+        canvas_fill(c, 0, y, WIN_W, 1, mixf(RGB(48, 36, 58), RGB(26, 20, 34), (float)y / HUD_H));
+    canvas_fill(c, 0, HUD_H - 2, WIN_W, 2, RGB(14, 10, 18));
+    char buf[96];
+    snprintf(buf, sizeof buf, "%d", h->level_number);
+    canvas_disc(c, 20, 18, 14, RGB(20, 60, 110), 256);
+    canvas_disc(c, 20, 18, 12, RGB(70, 160, 240), 256);
+    canvas_text(c, 21 - canvas_text_width(buf, 2) / 2, 11, 2, RGB(255, 255, 255), buf);
+    canvas_text_shadow(c, 42, 11, 2, RGB(255, 240, 200), p->lvl->name);
+
+    /* fill meter */
+    int mx = 430, my = 9, mw = 250, mh = 18;
+    draw_croc(c, mx - 56, 6, 2);
+    canvas_fill(c, mx - 2, my - 2, mw + 4, mh + 4, RGB(14, 10, 18));
+    canvas_fill(c, mx, my, mw, mh, RGB(40, 44, 60));
+    int fill = (int)((long)mw * (p->collected > p->lvl->goal ? p->lvl->goal : p->collected) / p->lvl->goal);
+    for (int y = 0; y < mh; y++)
+        canvas_fill(c, mx, my + y, fill, 1, mixf(RGB(130, 210, 255), RGB(30, 110, 220), (float)y / mh));
+    for (int k = 1; k < 4; k++)
+        canvas_fill(c, mx + mw * k / 4, my, 1, mh, RGB(20, 20, 30));
+    int pct = (int)(100L * p->collected / p->lvl->goal);
+    if (pct > 100)
+        pct = 100;
+    snprintf(buf, sizeof buf, "%d%%", pct);
+    canvas_text_centered(c, mx + mw / 2, my + 2, 2, RGB(255, 255, 255), buf);
+
+    /* ducks */
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        canvas_duck(c, 700 + d * 36, 3, 2, p->duck[d] == DUCK_COLLECTED ? 1 : p->duck[d] == DUCK_POISONED ? 2 : 0);
+    if (h->fps > 0) {
+        snprintf(buf, sizeof buf, "%3.0f fps", h->fps);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 4, 1, RGB(180, 200, 180), buf);
+    }
+    snprintf(buf, sizeof buf, "water %d", p->water_left);
+    canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 22, 1, RGB(150, 200, 255), buf);
+}
+
+/* Word-wrap s into at most maxl lines of at most width characters. */
+static int wrap_lines(const char *s, int width, char lines[][128], int maxl)
+{
+    int n = 0;
+    while (*s && n < maxl) {
+        int len = (int)strlen(s);
+        int take = len;
+        if (take > width) {
+            take = width;
+            while (take > 0 && s[take] != ' ')
+                take--;
+            if (take == 0)
+                take = width;
+        }
+        if (take > 127)
+            take = 127;
+        memcpy(lines[n], s, (size_t)take);
+        lines[n][take] = '\0';
+        n++;
+        s += take;
+        while (*s == ' ')
+            s++;
+    }
+    return n;
+}
+
+static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    const Level *L = p->lvl;
+    if (L->hint[0] && p->frame < 360 && p->state == PLAY_RUNNING) {
+        int a = p->frame < 300 ? 200 : 200 - (p->frame - 300) * 3;
+        char lines[4][128];
+        int n = wrap_lines(L->hint, 64, lines, 4), w = 0;
+        for (int k = 0; k < n; k++)
+            if (canvas_text_width(lines[k], 2) > w)
+                w = canvas_text_width(lines[k], 2);
+        canvas_panel(c, (WIN_W - w) / 2 - 16, HUD_H + 10, w + 32, 14 + n * 20, RGB(20, 16, 28), a, RGB(200, 170, 110));
+        for (int k = 0; k < n; k++)
+            canvas_text_centered(c, WIN_W / 2, HUD_H + 18 + k * 20, 2, RGB(255, 244, 214), lines[k]);
+    }
+    if (h->paused && p->state == PLAY_RUNNING) {
+        canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 110);
+        canvas_text_centered(c, WIN_W / 2, 230, 6, RGB(255, 255, 255), "PAUSED");
+        canvas_text_centered(c, WIN_W / 2, 300, 2, RGB(220, 220, 230), "Space: resume   R: restart   Esc: menu");
+    }
+    /* the result panel comes up a moment after the end, so the player sees it happen */
+    if (p->state != PLAY_RUNNING && p->frame - p->end_frame >= 40) {
+        int won = p->state == PLAY_WON;
+        int pw = 460, ph = 250, x = (WIN_W - pw) / 2, y = HUD_H + (FIELD_H - ph) / 2;
+        canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 90);
+        canvas_panel(c, x, y, pw, ph, won ? RGB(24, 40, 70) : RGB(60, 24, 30), 236,
+                     won ? RGB(120, 200, 255) : RGB(255, 120, 120));
+        canvas_text_centered(c, WIN_W / 2, y + 18, 4, won ? RGB(160, 230, 255) : RGB(255, 170, 160),
+                             won ? "LEVEL CLEAR!" : "TRY AGAIN");
+        canvas_text_centered(c, WIN_W / 2, y + 62, 2, RGB(240, 230, 220), p->reason);
+        int ducks = play_ducks(p);
+        for (int d = 0; d < LEVEL_DUCKS; d++)
+            canvas_duck(c, WIN_W / 2 - 120 + d * 84, y + 92, 4, d < ducks ? 1 : 0);
+        char buf[64];
+        snprintf(buf, sizeof buf, "%d of 3 ducks", ducks);
+        canvas_text_centered(c, WIN_W / 2, y + 152, 2, RGB(255, 230, 130), buf);
+        const char *keys = won ? (h->has_next ? "N: next level   R: replay   Esc: menu" : "R: replay   Esc: menu")
+                               : "R: retry   Esc: menu";
+        canvas_text_centered(c, WIN_W / 2, y + 200, 2, RGB(220, 220, 230), keys);
+    }
+}
+
+void render_game(Renderer *r, Play *p, const HudInfo *h)
+{
+    r->anim++;
+    update_terrain(r, p);
+    memcpy(r->c.px + (size_t)HUD_H * WIN_W, r->terrain, (size_t)FIELD_W * FIELD_H * 4);
+    play_fetch_particles(p);
+    draw_fluids(r, p);
+    draw_sand_grains(r, p);
+    draw_inlet(r, p);
+    draw_spouts(r, p);
+    draw_ducks(r, p);
+    if (h->cursor && p->state == PLAY_RUNNING) {
+        float cx = h->cursor_x * CELLS_PER_CHAR * PX_PER_CELL, cy = h->cursor_y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;
+        float rad = p->lvl->brush * CELLS_PER_CHAR * PX_PER_CELL;
+        canvas_ring(&r->c, cx, cy, rad, h->digging ? 3.0f : 2.0f, h->digging ? RGB(255, 220, 120) : RGB(255, 255, 255),
+                    h->digging ? 220 : 150);
+    }
+    draw_hud(r, p, h);
+    draw_overlays(r, p, h);
+}
+
+/* ---- menu --------------------------------------------------------------------------- */
+
+typedef struct MenuLayout {
+    int cols, tw, th, x0, y0, gap_x, row_h;
+} MenuLayout;
+
+static MenuLayout menu_layout(int count)
+{
+    MenuLayout m;
+    m.cols = count <= 12 ? 4 : count <= 20 ? 5 : 6;
+    m.gap_x = 24;
+    m.y0 = 124;
+    int rows = (count + m.cols - 1) / m.cols;
+    if (rows < 1)
+        rows = 1;
+    int avail = WIN_H - m.y0 - 58;          /* leave room for the footer */
+    int th = avail / rows - 40;             /* label strip + gap below each thumbnail */
+    int tw = th * LEVEL_W / LEVEL_H;
+    int maxw = (900 - (m.cols - 1) * m.gap_x) / m.cols;
+    if (tw > maxw) {
+        tw = maxw;
+        th = tw * LEVEL_H / LEVEL_W;
+    }
+    m.tw = tw;
+    m.th = th;
+    m.row_h = th + 40;
+    m.x0 = (WIN_W - (m.cols * m.tw + (m.cols - 1) * m.gap_x)) / 2;
+    return m;
+}
+
+int render_menu_hit(int count, int x, int y)
+{
+    MenuLayout m = menu_layout(count);
+    for (int i = 0; i < count; i++) {
+        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
+        if (x >= tx && x < tx + m.tw && y >= ty && y < ty + m.th + 30)
+            return i;
+    }
+    return -1;
+}
+
+static uint32_t map_color(char ch, int x, int y)
+{
+    uint32_t n = hash3u(x, y, 3u) & 15;
+    switch (ch) {
+    case MAP_ROCK: return RGB(100 + n, 102 + n, 118 + n);
+    case MAP_DIRT: return RGB(130 + n, 86 + n / 2, 46);
+    case MAP_PIPE: return RGB(110, 160, 140);
+    case MAP_SAND: return RGB(226 + n / 2, 186 + n, 110);
+    case MAP_WATER: return RGB(50, 140 + n, 240);
+    case MAP_POISON: return RGB(160, 60, 200);
+    default: return RGB(48 + n / 2, 34, 34);
+    }
+}
+
+static void make_thumb(Renderer *r, int i, const Level *L, int tw, int th)
+{
+    free(r->thumbs[i]);
+    r->thumbs[i] = malloc((size_t)tw * th * 4);
+    if (!r->thumbs[i])
+        return;
+    uint32_t *t = r->thumbs[i];
+    for (int y = 0; y < th; y++)
+        for (int x = 0; x < tw; x++) {
+            int mx = x * LEVEL_W / tw, my = y * LEVEL_H / th;
+            float lx = (x + 0.5f) * LEVEL_W / tw, ly = (y + 0.5f) * LEVEL_H / th;
+            uint32_t c = map_color(L->map[my][mx], mx, my);
+            if (lx >= L->inlet_x && lx < L->inlet_x + L->inlet_w && ly >= L->inlet_y && ly < L->inlet_y + L->inlet_h)
+                c = RGB(16, 16, 20);
+            for (int d = 0; d < LEVEL_DUCKS; d++) {
+                float dx = lx - L->duck_x[d], dy = ly - L->duck_y[d];
+                if (dx * dx + dy * dy < 2.2f)
+                    c = RGB(255, 214, 40);
+            }
+            for (int s = 0; s < L->spout_count; s++) {
+                float dx = lx - L->spouts[s].x, dy = ly - L->spouts[s].y;
+                if (dx * dx + dy * dy < 1.6f)
+                    c = L->spouts[s].fluid == FLUID_POISON ? RGB(160, 60, 200) : RGB(50, 140, 240);
+            }
+            t[(size_t)y * tw + x] = c;
+        }
+}
+
+void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int sel, int hover)
+{
+    Canvas *c = &r->c;
+    r->anim++;
+    if (count > MENU_MAX)
+        count = MENU_MAX;
+    MenuLayout m = menu_layout(count);
+    if (r->thumb_w != m.tw || r->thumb_h != m.th || !r->thumbs[0]) {
+        for (int i = 0; i < count; i++)
+            make_thumb(r, i, &levels[i], m.tw, m.th);
+        r->thumb_w = m.tw;
+        r->thumb_h = m.th;
+    }
+    /* backdrop: the cave wall texture, darkened, with a band of rippling water */
+    for (int y = 0; y < WIN_H; y++) {
+        int ty = y < FIELD_H ? y : FIELD_H - 1;
+        for (int x = 0; x < WIN_W; x++)
+            c->px[(size_t)y * WIN_W + x] = color_scale(r->tex_bg[(size_t)ty * FIELD_W + x], 200);
+    }
+    for (int x = 0; x < WIN_W; x++) {
+        int top = WIN_H - 22 + (int)(4 * sinf(x * 0.03f + r->anim * 0.05f));
+        for (int y = top; y < WIN_H; y++)
+            c->px[(size_t)y * WIN_W + x] = mixf(RGB(96, 186, 255), RGB(24, 92, 208), (float)(y - top) / 22);
+    }
+    draw_croc(c, WIN_W / 2 - 256, 24, 4);
+    canvas_text_shadow(c, WIN_W / 2 - 140, 22, 8, RGB(110, 200, 255), "TAICRO");
+    canvas_text_shadow(c, WIN_W / 2 - 140, 92, 2, RGB(255, 236, 200), "Dig to guide the water to the croc's bath");
+
+    for (int i = 0; i < count; i++) {
+        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
+        int locked = i + 1 > prog->unlocked;
+        uint32_t border = i == sel ? RGB(255, 220, 90) : i == hover ? RGB(200, 220, 255) : RGB(20, 14, 22);
+        canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + 32, border);
+        canvas_fill(c, tx, ty, m.tw, m.th + 26, RGB(34, 26, 40));
+        if (r->thumbs[i])
+            for (int y = 0; y < m.th; y++)
+                for (int x = 0; x < m.tw; x++) {
+                    uint32_t v = r->thumbs[i][(size_t)y * m.tw + x];
+                    c->px[(size_t)(ty + y) * WIN_W + tx + x] = locked ? color_scale(v, 80) : v;
+                }
+        if (locked)
+            canvas_lock(c, tx + m.tw / 2 - 12, ty + m.th / 2 - 16, 3);
+        char buf[80];
+        snprintf(buf, sizeof buf, "%d", i + 1);
+        canvas_text_shadow(c, tx + 4, ty + m.th + 6, 2, locked ? RGB(120, 110, 110) : RGB(120, 210, 255), buf);
+        int nx = tx + 8 + canvas_text_width(buf, 2);
+        int maxc = (m.tw - (nx - tx) - 56) / 6;
+        snprintf(buf, sizeof buf, "%.*s", maxc > 0 ? maxc : 0, levels[i].name);
+        canvas_text_shadow(c, nx + 2, ty + m.th + 10, 1, locked ? RGB(120, 110, 110) : RGB(255, 240, 210), buf);
+        int best = prog->best[i];
+        for (int d = 0; d < LEVEL_DUCKS; d++)
+            canvas_duck(c, tx + m.tw - 52 + d * 17, ty + m.th + 7, 1, best > d ? 1 : 0);
+    }
+    canvas_text_centered(c, WIN_W / 2, WIN_H - 46, 1, RGB(230, 220, 210),
+                         "Click a level (or arrows + Enter).  In a level: hold the left mouse button to dig,  "
+                         "R restart,  Space pause,  N/P next/previous,  Esc menu.");
+}

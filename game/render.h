@@ -1,0 +1,63 @@
+/*
+ * TaiCro renderer: draws a whole frame (playfield, HUD, overlays, or the level
+ * menu) into one 0xAARRGGBB pixel buffer. The window uploads that buffer to a
+ * streaming texture once per frame; --screenshot writes the same buffer to a
+ * file, so a screenshot is exactly what the player sees. No SDL.
+ */
+#ifndef TAICRO_RENDER_H
+#define TAICRO_RENDER_H
+
+#include "canvas.h"
+#include "level.h"
+#include "play.h"
+#include "progress.h"
+
+#define PX_PER_CELL 5
+#define HUD_H 36
+#define FIELD_W (SIM_W * PX_PER_CELL)  /* 960 */
+#define FIELD_H (SIM_H * PX_PER_CELL)  /* 540 */
+#define WIN_W FIELD_W
+#define WIN_H (FIELD_H + HUD_H)        /* 576 */
+#define MENU_MAX 32
+
+typedef struct HudInfo {
+    int level_number, level_count; /* 1-based number of this level, levels in all */
+    float fps;                     /* 0 hides the counter */
+    int paused;
+    int cursor;                    /* draw the brush at (cursor_x, cursor_y), level cells */
+    float cursor_x, cursor_y;
+    int digging;                   /* the brush is pressed */
+    int has_next;                  /* a next level is unlocked (result screen) */
+    int best;                      /* best ducks so far, -1 if never won */
+} HudInfo;
+
+typedef struct Renderer {
+    Canvas c;                      /* the frame, WIN_W x WIN_H */
+    uint32_t *terrain;             /* FIELD_W x FIELD_H cached background + terrain */
+    uint8_t *open;                 /* FIELD_W x FIELD_H: 1 where fluids and sand may be drawn */
+    uint32_t *tex_rock, *tex_dirt, *tex_bg, *tex_sand, *tex_pipe;
+    float *fw, *fp, *fs;           /* smoothed fluid / sand fields */
+    uint8_t *near;                 /* SIM_W x SIM_H: something to draw near this cell */
+    unsigned terrain_version;
+    const Play *terrain_for;
+    int anim;                      /* frame counter for small animations */
+    uint32_t *thumbs[MENU_MAX];    /* menu thumbnails */
+    int thumb_w, thumb_h;
+} Renderer;
+
+int render_init(Renderer *r);
+void render_free(Renderer *r);
+/* Forget cached terrain (call when a new Play starts). */
+void render_reset(Renderer *r);
+
+/* Draw a frame of play. p must have fresh fields (play_step or play_init did that). */
+void render_game(Renderer *r, Play *p, const HudInfo *hud);
+
+/* Draw the level-select menu. sel = keyboard selection, hover = level under the
+ * mouse (-1 none). */
+void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int sel, int hover);
+
+/* Menu layout: the level tile under window pixel (x, y), or -1. */
+int render_menu_hit(int count, int x, int y);
+
+#endif

@@ -1,0 +1,71 @@
+#!/bin/sh
+# TaiCro level tests: every level must be WON by replaying its reference solution
+# (levels/NN.solution) and must NOT be won when nobody digs (negative control).
+# Usage: game/test_levels.sh path/to/taicro levels-dir
+# Runs one single-threaded headless game per CPU at a time (OMP_NUM_THREADS=1):
+# on a busy 2-core machine that beats two OpenMP threads per game.
+set -u
+TAICRO=${1:?usage: test_levels.sh TAICRO LEVELDIR}
+DIR=${2:-levels}
+JOBS=${TAICRO_TEST_JOBS:-$(nproc 2>/dev/null || echo 2)}
+OUT=$(mktemp -d "${TMPDIR:-/tmp}/taicro-test.XXXXXX")
+trap 'rm -rf "$OUT"' EXIT INT TERM
+
+run_one() { # kind level-file
+    kind=$1; lvl=$2; base=$(basename "$lvl" .level)
+    sol="$DIR/$base.solution"
+    if [ "$kind" = solution ]; then
+        if [ ! -f "$sol" ]; then echo "FAIL $base solution: $sol is missing" > "$OUT/$base.$kind"; return; fi
+        OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" --replay "$sol" > "$OUT/$base.$kind.log" 2>&1
+        rc=$?
+        if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
+        echo "$st $base solution (exit $rc, must be 0): $(tail -n 1 "$OUT/$base.$kind.log")" > "$OUT/$base.$kind"
+    else
+        OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" > "$OUT/$base.$kind.log" 2>&1
+        rc=$?
+        # exit 1 = played to the end and not won; 0 = won (bad), 2 = error (bad)
+        if [ $rc -eq 1 ]; then st=ok; else st=FAIL; fi
+        echo "$st $base no-digging (exit $rc, must be 1): $(tail -n 1 "$OUT/$base.$kind.log")" > "$OUT/$base.$kind"
+    fi
+}
+
+start=$(date +%s)
+n=0
+for lvl in "$DIR"/*.level; do
+    [ -f "$lvl" ] || continue
+    n=$((n + 1))
+    for kind in solution none; do
+        run_one "$kind" "$lvl" &
+        while [ "$(jobs -p | wc -l)" -ge "$JOBS" ]; do sleep 0.2; done
+    done
+done
+# The interactive input path: the solution of level 1 fed in as SDL mouse
+# events to a real (dummy-driver) window must win, and the recording the game
+# makes of that play must win again as a headless replay.
+(
+    SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 1 --inject "$DIR/01.solution" \
+        --record "$OUT/rec01.script" --no-save > "$OUT/inject.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
+    echo "$st 01 mouse events in a window (exit $rc, must be 0) $(tail -n 1 "$OUT/inject.log")" > "$OUT/zz-input.none"
+    OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level 1 --replay "$OUT/rec01.script" > "$OUT/rec.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && [ "$(grep -c up "$OUT/rec01.script")" -ge 1 ]; then st=ok; else st=FAIL; fi
+    echo "$st 01 replay of the window's recording (exit $rc, must be 0): $(tail -n 1 "$OUT/rec.log")" >> "$OUT/zz-input.none"
+) &
+wait
+if [ "$n" -lt 12 ]; then
+    echo "FAIL: only $n levels in $DIR (at least 12 expected)"
+    exit 1
+fi
+fail=0
+for f in "$OUT"/*.solution "$OUT"/*.none; do
+    cat "$f"
+    case "$(cat "$f")" in FAIL*) fail=1 ;; esac
+done
+echo "level tests: $n levels, $(( $(date +%s) - start )) s"
+if [ $fail -ne 0 ]; then
+    echo "level tests FAILED"
+    exit 1
+fi
+echo "level tests passed"

@@ -1,0 +1,726 @@
+/*
+ * TaiCro unit tests for the modules that need neither SDL nor libmpm: the level
+ * loader, dig scripts, saved progress and the image writers. Built with the
+ * address and undefined-behaviour sanitizers by `make test-game-units`.
+ * Usage: taicro_units [levels-dir]   (the shipped levels are checked too)
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "image.h"
+#include "level.h"
+#include "progress.h"
+#include "script.h"
+
+static int failures = 0, checks = 0;
+
+#define CHECK(cond, ...)                                                                                               \
+    do {                                                                                                               \
+        checks++;                                                                                                      \
+        if (!(cond)) {                                                                                                 \
+            failures++;                                                                                                \
+            printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);                                                   \
+            printf(__VA_ARGS__);                                                                                       \
+            printf("\n");                                                                                              \
+        }                                                                                                              \
+    } while (0)
+
+/* ---- building level texts ------------------------------------------------------------ */
+
+typedef struct Buf {
+    char *s;
+    size_t n, cap;
+} Buf;
+
+static void put(Buf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (k < 0)
+        return;
+    if (b->n + (size_t)k + 1 > b->cap) {
+        b->cap = (b->n + (size_t)k + 1) * 2;
+        b->s = realloc(b->s, b->cap);
+    }
+    va_start(ap, fmt);
+    vsnprintf(b->s + b->n, (size_t)k + 1, fmt, ap);
+    va_end(ap);
+    b->n += (size_t)k;
+}
+
+/* A valid level: rock border, dirt, a water pool, pipe at the bottom. `header`
+ * replaces the default header lines if not NULL; `row_edit` (row, col, char)
+ * patches one map character if row >= 0. */
+static char *make_level(const char *header, int row, int col, char ch, int rows)
+{
+    Buf b = {0};
+    if (header)
+        put(&b, "%s", header);
+    else
+        put(&b, "# a test level\nname: Test Level\nhint: dig\ngoal: 100\ninlet: 60 44 6 2\n"
+                "duck: 20 30\nduck: 40 30\nduck: 50 30\nspout: 30 5 5 0 100 50 water 2\nmap:\n");
+    for (int r = 0; r < rows; r++) {
+        char line[LEVEL_W + 1];
+        for (int c = 0; c < LEVEL_W; c++) {
+            char x = '.';
+            if (r == 0 || r == LEVEL_H - 1 || c == 0 || c == LEVEL_W - 1)
+                x = '#';
+            else if (r >= 5 && r <= 10 && c >= 5 && c <= 20)
+                x = 'w';
+            else if (r == 5 && c >= 25 && c <= 35)
+                x = ' ';
+            else if (r >= 28 && r <= 32 && c >= 18 && c <= 52)
+                x = ' ';
+            else if (r >= 40 && r <= 45 && c >= 58 && c <= 67)
+                x = ' ';
+            if (r == row && c == col)
+                x = ch;
+            line[c] = x;
+        }
+        int len = LEVEL_W;
+        while (len > 0 && line[len - 1] == ' ')
+            len--; /* editors strip trailing blanks: the loader pads */
+        line[len] = '\0';
+        put(&b, "%s\n", line);
+    }
+    return b.s;
+}
+
+static int parse(const char *text, Level *L, char *err, size_t n)
+{
+    return level_parse(text, strlen(text), "t.level", L, err, n);
+}
+
+/* the message must start with "t.level:LINE:COL: " and contain `has` */
+static void expect_error(const char *text, int line, int col, const char *has)
+{
+    Level L;
+    char err[512];
+    int rc = parse(text, &L, err, sizeof err);
+    char want[64];
+    snprintf(want, sizeof want, "t.level:%d:%d: ", line, col);
+    CHECK(rc == -1, "expected an error containing '%s', got success", has);
+    CHECK(strncmp(err, want, strlen(want)) == 0, "expected position %s, got '%s'", want, err);
+    CHECK(strstr(err, has) != NULL, "expected '%s' in '%s'", has, err);
+}
+
+static void test_level_valid(void)
+{
+    char *t = make_level(NULL, -1, 0, 0, LEVEL_H);
+    Level L;
+    char err[512];
+    int rc = parse(t, &L, err, sizeof err);
+    CHECK(rc == 0, "valid level rejected: %s", err);
+    CHECK(strcmp(L.name, "Test Level") == 0, "name '%s'", L.name);
+    CHECK(strcmp(L.hint, "dig") == 0, "hint '%s'", L.hint);
+    CHECK(L.goal == 100, "goal %d", L.goal);
+    CHECK(L.inlet_x == 60 && L.inlet_y == 44 && L.inlet_w == 6 && L.inlet_h == 2, "inlet");
+    CHECK(L.duck_x[1] == 40 && L.duck_y[1] == 30, "duck 2 at %g %g", L.duck_x[1], L.duck_y[1]);
+    CHECK(L.spout_count == 1 && L.spouts[0].total == 50 && L.spouts[0].fluid == FLUID_WATER &&
+              L.spouts[0].start == 2.0f && L.spouts[0].vx == 5.0f,
+          "spout");
+    CHECK(L.count_water == 6 * 16, "water cells %d", L.count_water);
+    CHECK(L.map[0][0] == '#' && L.map[7][7] == 'w' && L.map[5][30] == ' ', "map contents");
+    CHECK(L.map[5][35] == ' ', "trailing blanks padded");
+    CHECK(level_water_available(&L) == 6 * 16 * LEVEL_PARTICLES_PER_CHAR + 50, "water available %ld",
+          level_water_available(&L));
+    CHECK(L.duck_need == 40 && L.brush == 2.5f, "defaults");
+    free(t);
+
+    /* CRLF line ends are accepted */
+    t = make_level(NULL, -1, 0, 0, LEVEL_H);
+    Buf b = {0};
+    for (char *c = t; *c; c++)
+        put(&b, *c == '\n' ? "\r\n" : "%c", *c);
+    rc = parse(b.s, &L, err, sizeof err);
+    CHECK(rc == 0, "CRLF level rejected: %s", err);
+    free(b.s);
+    free(t);
+}
+
+static void test_level_errors(void)
+{
+    const char *base = "name: Test Level\ngoal: 100\ninlet: 60 44 6 2\nduck: 20 30\nduck: 40 30\nduck: 50 30\n";
+    char hdr[1024];
+    char *t;
+    /* line numbers: header lines 1..6, the extra header line 7, "map:" follows */
+#define WITH(extra) (snprintf(hdr, sizeof hdr, "%s%s\nmap:\n", base, extra), hdr)
+    t = make_level(WITH("colour: blue"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "unknown key 'colour'");
+    free(t);
+    t = make_level(WITH("brush: fat"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 8, "is not a number");
+    free(t);
+    t = make_level(WITH("brush: 99"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 8, "out of range");
+    free(t);
+    t = make_level(WITH("duck_need: 2.5"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 12, "whole number");
+    free(t);
+    t = make_level(WITH("brush: 2 3"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 10, "unexpected '3'");
+    free(t);
+    t = make_level(WITH("goal: 5"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "given twice (first on line 2)");
+    free(t);
+    t = make_level(WITH("duck: 60 30"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "more than 3 ducks");
+    free(t);
+    t = make_level(WITH("spout: 30 5 5 0 100 50 lava"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 24, "'water' or 'poison'");
+    free(t);
+    t = make_level(WITH("spout: 30 5 0 0 100 50"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "at least 1 cell/s");
+    free(t);
+    t = make_level(WITH("spout: 10 10 5 0 100 50"), -1, 0, 0, LEVEL_H); /* (10,10) is dirt... it is water */
+    expect_error(t, 7, 1, "must be in an empty map cell, found 'w'");
+    free(t);
+    t = make_level(WITH("just words"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "expected 'key: value'");
+    free(t);
+    t = make_level(WITH("   # an indented comment is fine\ngoal 7"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 8, 1, "expected 'key: value'");
+    free(t);
+    t = make_level(WITH("map: now"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 6, "unexpected 'now'");
+    free(t);
+
+    /* map errors: map rows start on line 8 ("map:" is line 7) */
+    snprintf(hdr, sizeof hdr, "%smap:\n", base);
+    t = make_level(hdr, 10, 33, 'X', LEVEL_H);
+    expect_error(t, 8 + 10, 34, "unknown map character 'X'");
+    free(t);
+    t = make_level(hdr, 3, 3, '\t', LEVEL_H);
+    expect_error(t, 8 + 3, 4, "tab in the map");
+    free(t);
+    t = make_level(hdr, -1, 0, 0, LEVEL_H - 4);
+    expect_error(t, 8 + LEVEL_H - 4, 1, "the map has 50 rows; it needs 54");
+    free(t);
+    /* a row too wide */
+    t = make_level(hdr, -1, 0, 0, LEVEL_H);
+    {
+        Buf b = {0};
+        char *nl = strchr(strstr(t, "map:\n") + 5, '\n'); /* end of map row 1 */
+        put(&b, "%.*s##%s", (int)(nl - t), t, nl);
+        expect_error(b.s, 8, LEVEL_W + 1, "98 characters wide");
+        free(b.s);
+    }
+    /* text after the map */
+    {
+        Buf b = {0};
+        put(&b, "%s\n  stray\n", t);
+        expect_error(b.s, 8 + LEVEL_H + 1, 3, "text after the 54 map rows");
+        free(b.s);
+    }
+    free(t);
+
+    /* semantic errors point at the header line */
+    t = make_level("name: T\ngoal: 100\ninlet: 60 44 6 2\nduck: 10 40\nduck: 40 30\nduck: 50 30\nmap:\n", -1, 0, 0,
+                   LEVEL_H);
+    expect_error(t, 4, 1, "duck 1 at (10, 40) sits in solid map cell '.'");
+    free(t);
+    t = make_level("name: T\ngoal: 100\ninlet: 1 44 6 2\nduck: 20 30\nduck: 40 30\nduck: 50 30\nmap:\n", -1, 0, 0,
+                   LEVEL_H);
+    expect_error(t, 3, 1, "the inlet covers solid map cell (1, 44) '.'");
+    free(t);
+    t = make_level("name: T\ngoal: 100\ninlet: 90 44 8 2\nduck: 20 30\nduck: 40 30\nduck: 50 30\nmap:\n", -1, 0, 0,
+                   LEVEL_H);
+    expect_error(t, 3, 1, "does not fit");
+    free(t);
+    t = make_level("name: T\ngoal: 100000\ninlet: 60 44 6 2\nduck: 20 30\nduck: 40 30\nduck: 50 30\nmap:\n", -1, 0, 0,
+                   LEVEL_H);
+    expect_error(t, 2, 1, "goal 100000 is more than the 1536 water particles");
+    free(t);
+    t = make_level("name: T\ninlet: 60 44 6 2\nduck: 20 30\nduck: 40 30\nduck: 50 30\nmap:\n", -1, 0, 0, LEVEL_H);
+    expect_error(t, 6, 1, "missing 'goal:'");
+    free(t);
+    t = make_level("name: T\ngoal: 10\ninlet: 60 44 6 2\nduck: 20 30\nduck: 40 30\nmap:\n", -1, 0, 0, LEVEL_H);
+    expect_error(t, 6, 1, "2 'duck:' lines");
+    free(t);
+    expect_error("name: T\ngoal: 3\n", 3, 1, "no 'map:' line");
+    expect_error("", 1, 1, "no 'map:' line");
+    expect_error("name:\n", 1, 6, "name is empty");
+    {
+        const char bin[] = "name: x\0y\ngoal: 1\n";
+        Level L;
+        char err[256];
+        int rc = level_parse(bin, sizeof bin - 1, "t.level", &L, err, sizeof err);
+        CHECK(rc == -1 && strstr(err, "t.level:1:8: NUL byte"), "NUL: '%s'", err);
+    }
+    expect_error("name: caf\xc3\xa9\n", 1, 10, "non-ASCII byte 0xC3");
+#undef WITH
+}
+
+/* Random damage to a valid level must never crash the loader, and every
+ * failure must come with a file:line:column message. */
+static void test_level_fuzz(void)
+{
+    char *good = make_level(NULL, -1, 0, 0, LEVEL_H);
+    size_t n = strlen(good);
+    char *t = malloc(n + 64);
+    unsigned seed = 12345;
+    int ok = 0, bad = 0;
+    for (int it = 0; it < 3000; it++) {
+        memcpy(t, good, n + 1);
+        size_t len = n;
+        int edits = 1 + (int)(seed % 4);
+        for (int e = 0; e < edits; e++) {
+            seed = seed * 1103515245u + 12345u;
+            size_t at = (seed >> 8) % (len ? len : 1);
+            unsigned op = (seed >> 3) % 4;
+            unsigned char c = (unsigned char)(seed >> 16);
+            if (op == 0)
+                t[at] = (char)c;            /* any byte, NUL included */
+            else if (op == 1)
+                len = at;                   /* truncate */
+            else if (op == 2 && len > 0) {
+                memmove(t + at, t + at + 1, len - at - 1); /* delete */
+                len--;
+            } else if (len + 1 < n + 64) {
+                memmove(t + at + 1, t + at, len - at); /* insert */
+                t[at] = (char)c;
+                len++;
+            }
+        }
+        Level L;
+        char err[256];
+        int rc = level_parse(t, len, "f.level", &L, err, sizeof err);
+        if (rc == 0)
+            ok++;
+        else {
+            bad++;
+            int line, col;
+            CHECK(sscanf(err, "f.level:%d:%d: ", &line, &col) == 2 && strlen(err) > 12, "bad message '%s'", err);
+        }
+    }
+    CHECK(ok > 0 && bad > 0, "fuzz: %d accepted, %d rejected", ok, bad);
+    free(t);
+    free(good);
+    /* a missing file */
+    Level L;
+    char err[256];
+    CHECK(level_load("/nonexistent/x.level", &L, err, sizeof err) == -1 && strstr(err, "/nonexistent/x.level:0:0:"),
+          "missing file: '%s'", err);
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+static void test_shipped_levels(const char *dir)
+{
+    DIR *d = opendir(dir);
+    CHECK(d != NULL, "cannot open %s", dir);
+    if (!d)
+        return;
+    char *names[128];
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) && n < 128) {
+        size_t l = strlen(e->d_name);
+        if (l > 6 && strcmp(e->d_name + l - 6, ".level") == 0)
+            names[n++] = strdup(e->d_name);
+    }
+    closedir(d);
+    qsort(names, (size_t)n, sizeof names[0], cmp_str);
+    CHECK(n >= 12, "%d levels in %s, want at least 12", n, dir);
+    int particles_max = 0;
+    for (int i = 0; i < n; i++) {
+        char path[1024], sol[1024], err[512];
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        Level L;
+        int rc = level_load(path, &L, err, sizeof err);
+        CHECK(rc == 0, "%s", err);
+        if (rc == 0) {
+            CHECK(L.hint[0] != '\0', "%s has no hint", path);
+            int parts = (L.count_water + L.count_sand + L.count_poison) * LEVEL_PARTICLES_PER_CHAR;
+            if (parts > particles_max)
+                particles_max = parts;
+        }
+        snprintf(sol, sizeof sol, "%s", path);
+        strcpy(strrchr(sol, '.'), ".solution");
+        Script s;
+        rc = script_load(sol, &s, err, sizeof err);
+        CHECK(rc == 0, "%s", err);
+        CHECK(rc != 0 || s.count >= 2, "%s has no strokes", sol);
+        script_free(&s);
+        free(names[i]);
+    }
+    CHECK(particles_max >= 30000, "largest level starts with %d particles, want >= 30000", particles_max);
+    printf("shipped levels: %d, largest starts with %d particles\n", n, particles_max);
+}
+
+/* ---- scripts --------------------------------------------------------------------------- */
+
+typedef struct Segs {
+    float s[256][4];
+    int n;
+} Segs;
+
+static void collect(void *u, float x0, float y0, float x1, float y1)
+{
+    Segs *g = u;
+    if (g->n < 256) {
+        g->s[g->n][0] = x0;
+        g->s[g->n][1] = y0;
+        g->s[g->n][2] = x1;
+        g->s[g->n][3] = y1;
+        g->n++;
+    }
+}
+
+static void test_scripts(void)
+{
+    const char *txt = "# test\n10 10 10\n20 20 10   # moving right\n20 20 20\n30 up\n\n40 5 5\n";
+    Script s;
+    char err[256];
+    int rc = script_parse(txt, strlen(txt), "t.sol", &s, err, sizeof err);
+    CHECK(rc == 0, "%s", err);
+    CHECK(s.count == 5 && script_last_frame(&s) == 40, "count %d last %d", s.count, script_last_frame(&s));
+    Segs g = {0};
+    float bx, by;
+    CHECK(script_frame(&s, 9, collect, &g, &bx, &by) == 0 && g.n == 0, "down before the first point");
+    CHECK(script_frame(&s, 10, collect, &g, &bx, &by) == 1 && g.n == 1, "press digs a dot (n=%d)", g.n);
+    CHECK(g.n == 1 && g.s[0][0] == 10 && g.s[0][2] == 10 && bx == 10 && by == 10, "dot at the first point");
+    /* frames 11..20 move from (10,10) to (20,10), then jump the same-frame point to (20,20) */
+    float lastx = 10, lasty = 10;
+    int contiguous = 1;
+    for (int f = 11; f <= 20; f++) {
+        g.n = 0;
+        script_frame(&s, f, collect, &g, &bx, &by);
+        for (int k = 0; k < g.n; k++) {
+            if (fabsf(g.s[k][0] - lastx) > 1e-4f || fabsf(g.s[k][1] - lasty) > 1e-4f)
+                contiguous = 0;
+            lastx = g.s[k][2];
+            lasty = g.s[k][3];
+        }
+        if (f == 15)
+            CHECK(g.n == 1 && fabsf(g.s[0][0] - 14) < 1e-4f && fabsf(g.s[0][2] - 15) < 1e-4f, "frame 15 digs 14..15");
+    }
+    CHECK(contiguous, "the stroke has gaps");
+    CHECK(lastx == 20 && lasty == 20, "stroke ends at (20,20), got (%g,%g)", lastx, lasty);
+    g.n = 0;
+    CHECK(script_frame(&s, 25, collect, &g, &bx, &by) == 1 && g.n == 1 && g.s[0][0] == 20 && g.s[0][3] == 20,
+          "held brush keeps digging in place");
+    CHECK(script_frame(&s, 31, NULL, NULL, NULL, NULL) == 0, "lifted after 'up'");
+    g.n = 0;
+    CHECK(script_frame(&s, 40, collect, &g, &bx, &by) == 1 && bx == 5 && by == 5, "second stroke");
+    CHECK(script_frame(&s, 41, NULL, NULL, NULL, NULL) == 0, "a stroke without 'up' lifts after its last point");
+    script_free(&s);
+
+    const struct { const char *t; int line, col; const char *has; } bad[] = {
+        {"10 1 1\n5 2 2\n", 2, 1, "before the previous frame 10"},
+        {"x 1 1\n", 1, 1, "expected a frame number"},
+        {"1.5 1 1\n", 1, 1, "expected a frame number"},
+        {"3\n", 1, 2, "expected 'X Y' or 'up'"},
+        {"3 500 1\n", 1, 3, "x must be a number in [0, 96]"},
+        {"3 4\n", 1, 4, "expected Y after X"},
+        {"3 4 -1\n", 1, 5, "y must be a number in [0, 54]"},
+        {"3 4 5 6\n", 1, 7, "unexpected '6'"},
+        {"3 up now\n", 1, 6, "unexpected 'now'"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        rc = script_parse(bad[i].t, strlen(bad[i].t), "t.sol", &s, err, sizeof err);
+        char want[48];
+        snprintf(want, sizeof want, "t.sol:%d:%d: ", bad[i].line, bad[i].col);
+        CHECK(rc == -1 && strncmp(err, want, strlen(want)) == 0 && strstr(err, bad[i].has), "script '%s': got '%s'",
+              bad[i].t, err);
+        script_free(&s);
+    }
+}
+
+static void test_recorder(const char *tmpdir)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/rec.solution", tmpdir);
+    ScriptRecorder r;
+    CHECK(script_recorder_open(&r, path, "Rec") == 0, "open %s", path);
+    script_recorder_point(&r, 5, 10, 10);  /* press */
+    script_recorder_point(&r, 6, 12, 10);
+    script_recorder_point(&r, 12, 14, 11); /* rested 6..11, then moved */
+    script_recorder_up(&r, 15);
+    script_recorder_close(&r);
+    Script s;
+    char err[256];
+    int rc = script_load(path, &s, err, sizeof err);
+    CHECK(rc == 0, "%s", err);
+    /* the replay must stand still at (12,10) until frame 11 and reach (14,11) at 12 */
+    float bx = 0, by = 0;
+    script_frame(&s, 9, NULL, NULL, &bx, &by);
+    CHECK(fabsf(bx - 12) < 1e-3f && fabsf(by - 10) < 1e-3f, "rested brush at (%g,%g)", bx, by);
+    script_frame(&s, 12, NULL, NULL, &bx, &by);
+    CHECK(fabsf(bx - 14) < 1e-3f && fabsf(by - 11) < 1e-3f, "moved brush at (%g,%g)", bx, by);
+    CHECK(script_frame(&s, 15, NULL, NULL, NULL, NULL) == 1 && script_frame(&s, 16, NULL, NULL, NULL, NULL) == 0,
+          "lifted at 15");
+    script_free(&s);
+}
+
+/* ---- progress ------------------------------------------------------------------------------ */
+
+static void test_progress(const char *tmpdir)
+{
+    char path[512], buf[600];
+    snprintf(path, sizeof path, "%s/a/b/progress.txt", tmpdir);
+    Progress p, q;
+    CHECK(progress_load(&p, path) == 0 && p.unlocked == 1 && p.best[0] == -1, "missing file gives defaults");
+    progress_record_win(&p, 1, 2, 12);
+    CHECK(p.unlocked == 2 && p.best[0] == 2, "win unlocks the next level");
+    progress_record_win(&p, 1, 1, 12);
+    CHECK(p.best[0] == 2, "a worse result keeps the best");
+    progress_record_win(&p, 2, 3, 12);
+    progress_record_win(&p, 12, 3, 12);
+    CHECK(p.unlocked == 12, "the last level unlocks nothing beyond (%d)", p.unlocked);
+    CHECK(progress_save(&p, path) == 0, "save to %s (creates directories)", path);
+    CHECK(progress_load(&q, path) == 0 && q.unlocked == 12 && q.best[0] == 2 && q.best[1] == 3 && q.best[11] == 3 &&
+              q.best[5] == -1,
+          "round trip");
+    FILE *f = fopen(path, "w");
+    fputs("garbage\nunlocked 999\nbest 3 7\nbest 4 1\n", f);
+    fclose(f);
+    CHECK(progress_load(&q, path) == 0 && q.unlocked == 1 && q.best[2] == -1 && q.best[3] == 1, "bad lines ignored");
+    setenv("XDG_DATA_HOME", "/x/data", 1);
+    CHECK(progress_path(buf, sizeof buf) == 0 && strcmp(buf, "/x/data/taicro/progress.txt") == 0, "xdg: %s", buf);
+    unsetenv("XDG_DATA_HOME");
+    setenv("HOME", "/home/u", 1);
+    CHECK(progress_path(buf, sizeof buf) == 0 && strcmp(buf, "/home/u/.local/share/taicro/progress.txt") == 0,
+          "home: %s", buf);
+}
+
+/* ---- images ---------------------------------------------------------------------------------- */
+
+/* A small inflater for the fixed-Huffman and stored blocks our encoder writes,
+ * to check the PNG byte for byte. Returns the output length or -1. */
+typedef struct In {
+    const unsigned char *p;
+    size_t n, pos;
+    int bit;
+} In;
+
+static int getbit(In *in)
+{
+    if (in->pos >= in->n)
+        return -1;
+    int b = (in->p[in->pos] >> in->bit) & 1;
+    if (++in->bit == 8) {
+        in->bit = 0;
+        in->pos++;
+    }
+    return b;
+}
+
+static int getbits(In *in, int n)
+{
+    int v = 0;
+    for (int i = 0; i < n; i++) {
+        int b = getbit(in);
+        if (b < 0)
+            return -1;
+        v |= b << i;
+    }
+    return v;
+}
+
+static int gethuff(In *in, int n, int code)
+{
+    for (int i = 0; i < n; i++) {
+        int b = getbit(in);
+        if (b < 0)
+            return -1;
+        code = (code << 1) | b;
+    }
+    return code;
+}
+
+static long inflate_fixed(const unsigned char *z, size_t zn, unsigned char *out, size_t cap)
+{
+    static const int lb[29] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+    static const int le[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+    static const int db[30] = {1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
+    static const int de[30] = {0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
+    if (zn < 6 || z[0] != 0x78 || ((z[0] << 8) | z[1]) % 31 != 0)
+        return -1;
+    In in = {z + 2, zn - 6, 0, 0};
+    size_t o = 0;
+    int final = 0;
+    while (!final) {
+        final = getbit(&in);
+        int type = getbits(&in, 2);
+        if (final < 0 || type < 0)
+            return -1;
+        if (type == 0) {
+            if (in.bit) { in.bit = 0; in.pos++; }
+            if (in.pos + 4 > in.n) return -1;
+            size_t len = in.p[in.pos] | (in.p[in.pos + 1] << 8);
+            in.pos += 4;
+            if (in.pos + len > in.n || o + len > cap) return -1;
+            memcpy(out + o, in.p + in.pos, len);
+            o += len;
+            in.pos += len;
+            continue;
+        }
+        if (type != 1)
+            return -1;
+        for (;;) {
+            int c = gethuff(&in, 7, 0), sym;
+            if (c < 0) return -1;
+            if (c <= 0x17)
+                sym = 256 + c;
+            else {
+                c = gethuff(&in, 1, c);
+                if (c < 0) return -1;
+                if (c >= 0x30 && c <= 0xBF) sym = c - 0x30;
+                else if (c >= 0xC0 && c <= 0xC7) sym = 280 + c - 0xC0;
+                else {
+                    c = gethuff(&in, 1, c);
+                    if (c < 0x190 || c > 0x1FF) return -1;
+                    sym = 144 + c - 0x190;
+                }
+            }
+            if (sym < 256) {
+                if (o >= cap) return -1;
+                out[o++] = (unsigned char)sym;
+            } else if (sym == 256) {
+                break;
+            } else {
+                int li = sym - 257;
+                if (li > 28) return -1;
+                int len = lb[li] + getbits(&in, le[li]);
+                int dc = gethuff(&in, 5, 0);
+                if (dc < 0 || dc > 29) return -1;
+                int dist = db[dc] + getbits(&in, de[dc]);
+                if ((size_t)dist > o || o + (size_t)len > cap) return -1;
+                for (int k = 0; k < len; k++, o++)
+                    out[o] = out[o - (size_t)dist];
+            }
+        }
+    }
+    const unsigned char *a = z + zn - 4;
+    uint32_t ad = ((uint32_t)a[0] << 24) | ((uint32_t)a[1] << 16) | ((uint32_t)a[2] << 8) | a[3];
+    if (ad != image_adler32(out, o))
+        return -1;
+    return (long)o;
+}
+
+static uint32_t rd32(const unsigned char *p) { return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3]; }
+
+static int paeth(int a, int b, int c)
+{
+    int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
+    return (pa <= pb && pa <= pc) ? a : pb <= pc ? b : c;
+}
+
+static void test_images(const char *tmpdir)
+{
+    CHECK(image_crc32((const unsigned char *)"123456789", 9, 0) == 0xCBF43926u, "crc32 check value");
+    CHECK(image_adler32((const unsigned char *)"Wikipedia", 9) == 0x11E60398u, "adler32 check value");
+    int w = 123, h = 77;
+    uint32_t *px = malloc(sizeof(uint32_t) * (size_t)w * h);
+    unsigned s = 7;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            s = s * 1103515245u + 12345u;
+            /* flat areas, gradients and noise, so every filter and match length is used */
+            uint32_t c = x < 40 ? 0xFF336699u : x < 80 ? (0xFF000000u | (uint32_t)(x * 2) << 16 | (uint32_t)(y * 3) << 8) : (s >> 8);
+            px[(size_t)y * w + x] = c;
+        }
+    size_t len = 0;
+    unsigned char *png = image_png_encode(px, w, h, &len);
+    CHECK(png && len > 8 && memcmp(png, "\x89PNG\r\n\x1a\n", 8) == 0, "PNG signature");
+    /* walk the chunks, check CRCs, gather IDAT */
+    size_t pos = 8, zlen = 0;
+    unsigned char *z = malloc(len);
+    int ihdr = 0, iend = 0;
+    while (png && pos + 12 <= len) {
+        uint32_t n = rd32(png + pos);
+        const unsigned char *type = png + pos + 4;
+        CHECK(pos + 12 + n <= len, "chunk fits");
+        if (pos + 12 + n > len)
+            break;
+        CHECK(image_crc32(type, n + 4, 0) == rd32(png + pos + 8 + n), "chunk %.4s CRC", type);
+        if (!memcmp(type, "IHDR", 4))
+            ihdr = rd32(png + pos + 8) == (uint32_t)w && rd32(png + pos + 12) == (uint32_t)h && png[pos + 16] == 8 &&
+                   png[pos + 17] == 2;
+        if (!memcmp(type, "IDAT", 4)) {
+            memcpy(z + zlen, png + pos + 8, n);
+            zlen += n;
+        }
+        if (!memcmp(type, "IEND", 4))
+            iend = 1;
+        pos += 12 + n;
+    }
+    CHECK(ihdr && iend, "IHDR %d IEND %d", ihdr, iend);
+    size_t rawn = (size_t)(w * 3 + 1) * h;
+    unsigned char *raw = malloc(rawn + 16);
+    long got = inflate_fixed(z, zlen, raw, rawn + 16);
+    CHECK(got == (long)rawn, "inflated %ld bytes, want %zu", got, rawn);
+    if (got == (long)rawn) {
+        /* undo the filters and compare every pixel */
+        unsigned char *img = calloc(rawn, 1);
+        size_t stride = (size_t)w * 3;
+        int same = 1;
+        for (int y = 0; y < h; y++) {
+            int f = raw[(size_t)y * (stride + 1)];
+            const unsigned char *src = raw + (size_t)y * (stride + 1) + 1;
+            unsigned char *row = img + (size_t)y * stride, *up = y ? row - stride : NULL;
+            for (size_t i = 0; i < stride; i++) {
+                int a = i >= 3 ? row[i - 3] : 0, b = up ? up[i] : 0, c = (up && i >= 3) ? up[i - 3] : 0;
+                int pred = f == 0 ? 0 : f == 1 ? a : f == 2 ? b : f == 3 ? (a + b) / 2 : paeth(a, b, c);
+                row[i] = (unsigned char)(src[i] + pred);
+            }
+            for (int x = 0; x < w; x++) {
+                uint32_t c = px[(size_t)y * w + x];
+                if (row[3 * x] != ((c >> 16) & 255) || row[3 * x + 1] != ((c >> 8) & 255) || row[3 * x + 2] != (c & 255))
+                    same = 0;
+            }
+        }
+        CHECK(same, "decoded PNG differs from the pixels");
+        free(img);
+    }
+    CHECK(zlen < rawn, "compressed %zu of %zu bytes", zlen, rawn);
+    free(raw);
+    free(z);
+    free(png);
+    /* BMP and PPM files */
+    char path[512];
+    snprintf(path, sizeof path, "%s/t.bmp", tmpdir);
+    CHECK(image_write(path, px, w, h) == 0, "write %s", path);
+    struct stat st;
+    CHECK(stat(path, &st) == 0 && st.st_size == 54 + ((w * 3 + 3) & ~3) * h, "BMP size");
+    snprintf(path, sizeof path, "%s/t.ppm", tmpdir);
+    CHECK(image_write(path, px, w, h) == 0, "write %s", path);
+    CHECK(stat(path, &st) == 0 && st.st_size == (long)strlen("P6\n123 77\n255\n") + w * h * 3, "PPM size");
+    CHECK(image_write("/nonexistent/dir/x.png", px, w, h) == -1, "unwritable path fails");
+    free(px);
+}
+
+int main(int argc, char **argv)
+{
+    char tmpl[] = "/tmp/taicro-units.XXXXXX";
+    char *tmpdir = mkdtemp(tmpl);
+    if (!tmpdir) {
+        perror("mkdtemp");
+        return 2;
+    }
+    test_level_valid();
+    test_level_errors();
+    test_level_fuzz();
+    test_scripts();
+    test_recorder(tmpdir);
+    test_progress(tmpdir);
+    test_images(tmpdir);
+    if (argc > 1)
+        test_shipped_levels(argv[1]);
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+    if (system(cmd) != 0)
+        printf("warning: could not remove %s\n", tmpdir);
+    printf("unit tests: %d checks, %d failures\n", checks, failures);
+    return failures ? 1 : 0;
+}
