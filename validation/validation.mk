@@ -1,0 +1,26 @@
+# Validation suite (issue 5): make test-accuracy, make bench-accuracy.
+# Included by the root Makefile (CC, WARN, BUILD, LIB_A, INCLUDE come from there).
+VAL_SRC    := validation/problems.c validation/png.c
+VAL_HDR    := validation/val.h
+VAL_CFLAGS := $(WARN) -O2 -fopenmp -I$(INCLUDE)
+VAL_LIBS   := -fopenmp -lm
+# Oversubscribed machines (other jobs on the 2 cores) make spinning OpenMP
+# threads pathologically slow; the passive wait policy keeps timings sane.
+VAL_ENV    := OMP_WAIT_POLICY=passive
+
+.PHONY: test-accuracy bench-accuracy
+$(BUILD)/test_accuracy: validation/test_accuracy.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
+	$(CC) $(VAL_CFLAGS) validation/test_accuracy.c $(VAL_SRC) $(LIB_A) $(VAL_LIBS) -o $@
+$(BUILD)/bench_accuracy: validation/bench_accuracy.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
+	$(CC) $(VAL_CFLAGS) validation/bench_accuracy.c $(VAL_SRC) $(LIB_A) $(VAL_LIBS) -o $@
+$(BUILD)/val_explore: validation/explore.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
+	$(CC) $(VAL_CFLAGS) validation/explore.c $(VAL_SRC) $(LIB_A) $(VAL_LIBS) -o $@
+
+test-accuracy: $(BUILD)/test_accuracy
+	$(VAL_ENV) $(BUILD)/test_accuracy
+
+# the full sweeps; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem
+bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore
+	@mkdir -p $(BUILD)/accuracy docs/accuracy
+	$(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)
+	@if [ -z "$(ONLY)" ]; then cat validation/ACCURACY.in.md docs/accuracy/tables.md > docs/ACCURACY.md && echo "wrote docs/ACCURACY.md"; fi
