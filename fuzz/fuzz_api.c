@@ -1,0 +1,335 @@
+/* libFuzzer target: random sequences of libmpm API calls (issue 7).
+ *
+ * The input is a byte program: a world definition (grid, cell size, gravity,
+ * capacity, CFL, substep limits, boundary, friction and material slots, each
+ * picked from valid values and from NaN, Inf, huge, zero and negative ones),
+ * then up to 48 operations: add, add with volume, fill rect/circle, erase,
+ * convert, solid rect/circle/map edits, set material, set gravity, step, and
+ * every query, with random arguments of the same kinds and NULL pointers.
+ *
+ * Oracles, checked after every operation (a violation traps, so libFuzzer
+ * records a crash; ASan and UBSan check memory and undefined behaviour):
+ *   - a call that returns an error changes nothing: same hash, same count,
+ *     same solid map, and it leaves a last-error message;
+ *   - every particle is finite and inside a free cell of the domain interior;
+ *   - the count never exceeds the capacity; counts agree between queries;
+ *   - a step returns substeps >= 0 or an error; after MPM_ERR_UNSTABLE the
+ *     state is still finite and inside.
+ *
+ * Build: make fuzz (clang, -fsanitize=fuzzer,address,undefined). */
+#include "mpm.h"
+
+#include <float.h>
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    const uint8_t *p;
+    size_t n;
+} In;
+
+static unsigned u8(In *in) {
+    if (!in->n) return 0;
+    in->n--;
+    return *in->p++;
+}
+static unsigned u16(In *in) { return u8(in) | (u8(in) << 8); }
+static uint32_t u32(In *in) { return (uint32_t)u16(in) | ((uint32_t)u16(in) << 16); }
+
+static const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 1e-6f, -1e-6f, 1e-38f, 1e-45f, 1e6f, -1e6f,
+                                1e30f, -1e30f, FLT_MAX, -FLT_MAX, 2.0f, 100.0f, 1.0f / 60.0f};
+
+/* A float: mostly from [lo, hi], sometimes special (NaN, Inf, huge, ...). */
+static float fval(In *in, float lo, float hi) {
+    unsigned k = u8(in);
+    if (k < 160) return lo + (hi - lo) * (float)u16(in) / 65535.0f;
+    if (k < 170) return NAN;
+    if (k < 176) return INFINITY;
+    if (k < 180) return -INFINITY;
+    return special[(k - 180) % (sizeof special / sizeof special[0])];
+}
+
+static int ival(In *in, int lo, int hi) {
+    unsigned k = u8(in);
+    if (k < 200) return lo + (int)(u16(in) % (unsigned)(hi - lo + 1));
+    static const int sp[] = {0, -1, 1, INT_MAX, INT_MIN, 1 << 28, (1 << 28) + 1, 65, 16, 17, -100, 1 << 20};
+    return sp[(k - 200) % (sizeof sp / sizeof sp[0])];
+}
+
+static mpmMaterialDef random_material(In *in) {
+    mpmMaterialDef m;
+    switch (u8(in) % 5) {
+    case 0: m = mpm_material_water(); break;
+    case 1: m = mpm_material_sand(); break;
+    case 2: m = mpm_material_jelly(); break;
+    case 3: m = mpm_material_snow(); break;
+    default: memset(&m, 0, sizeof m); break;
+    }
+    unsigned edits = u8(in) % 4;
+    for (unsigned e = 0; e < edits; e++) {
+        switch (u8(in) % 14) {
+        case 0: m.model = (mpmModel)ival(in, -1, 5); break;
+        case 1: m.density = fval(in, 1.0f, 3000.0f); break;
+        case 2: m.youngs_modulus = fval(in, 1.0f, 1e8f); break;
+        case 3: m.poisson_ratio = fval(in, 0.0f, 0.6f); break;
+        case 4: m.bulk_modulus = fval(in, 1.0f, 1e8f); break;
+        case 5: m.viscosity = fval(in, 0.0f, 10.0f); break;
+        case 6: m.critical_compression = fval(in, 0.0f, 1.0f); break;
+        case 7: m.critical_stretch = fval(in, 0.0f, 0.1f); break;
+        case 8: m.hardening = fval(in, 0.0f, 60.0f); break;
+        case 9: m.plastic_j_min = fval(in, 0.0f, 1.2f); break;
+        case 10: m.plastic_j_max = fval(in, 0.8f, 10.0f); break;
+        case 11: m.friction_angle = fval(in, 0.0f, 95.0f); break;
+        case 12: m.cohesion = fval(in, 0.0f, 1e4f); break;
+        default: m.wall_friction = fval(in, 0.0f, 2.0f); break;
+        }
+    }
+    return m;
+}
+
+#define ORACLE(c)                                                                                   \
+    do {                                                                                            \
+        if (!(c)) {                                                                                 \
+            fprintf(stderr, "fuzz_api oracle failed: %s (line %d, op %d)\n", #c, __LINE__, op);    \
+            __builtin_trap();                                                                       \
+        }                                                                                           \
+    } while (0)
+
+/* Scratch buffers sized for the largest world the fuzzer makes. */
+#define MAXCAP 4096
+#define MAXGRID 64
+static float fbuf[4 * MAXCAP + 8];
+static uint8_t bbuf[MAXCAP + MAXGRID * MAXGRID + 8];
+static float pts[2 * 40], vel[2 * 40];
+
+static void check_state(mpmWorld *w, const mpmWorldDef *d, int op) {
+    int n = mpm_particles_count(w, MPM_MASK_ALL);
+    ORACLE(n >= 0 && n <= d->capacity);
+    mpmStats s;
+    ORACLE(mpm_world_get_stats(w, &s) == MPM_OK);
+    ORACLE(s.particle_count == n);
+    ORACLE(mpm_particles_get_positions(w, fbuf, n) == n);
+    float xmax = (float)(d->grid_width - 1) * d->cell_size, ymax = (float)(d->grid_height - 1) * d->cell_size;
+    for (int i = 0; i < n; i++) {
+        float x = fbuf[2 * i], y = fbuf[2 * i + 1];
+        ORACLE(isfinite(x) && isfinite(y));
+        ORACLE(x >= d->cell_size && y >= d->cell_size && x < xmax && y < ymax);
+        ORACLE(mpm_solid_get(w, x, y) == 0);
+    }
+    ORACLE(mpm_particles_get_velocities(w, fbuf, n) == n);
+    for (int i = 0; i < 2 * n; i++) ORACLE(isfinite(fbuf[i]));
+    ORACLE(mpm_particles_get_deformation(w, fbuf, n) == n);
+    for (int i = 0; i < 4 * n; i++) ORACLE(isfinite(fbuf[i]));
+    ORACLE(isfinite(s.kinetic_energy) && isfinite(s.total_mass));
+}
+
+/* Per-op arguments: a coordinate somewhere around the domain. */
+static float coord(In *in, float size) { return fval(in, -0.1f * size, 1.1f * size); }
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+    In in = {data, size};
+    int op = -1;
+    mpmWorldDef d = mpm_world_default();
+    static const int grids[] = {8, 9, 12, 16, 24, 32, 48, 64, 0, -1, 7, 16385};
+    static const float cells[] = {1.0f / 32.0f, 1.0f / 16.0f, 0.01f, 1.0f, 1e-4f, 100.0f, 1e-20f, 1e20f, 0.0f, -0.1f, NAN, INFINITY};
+    static const int caps[] = {1, 2, 16, 100, 1000, 4096, 0, -1, (1 << 28) + 1, INT_MIN};
+    d.grid_width = grids[u8(&in) % 12];
+    d.grid_height = grids[u8(&in) % 12];
+    d.cell_size = cells[u8(&in) % 12];
+    d.capacity = caps[u8(&in) % 10];
+    d.threads = (int)(u8(&in) % 3); /* 0, 1, 2 */
+    unsigned defedits = u8(&in) % 8;
+    for (unsigned e = 0; e < defedits; e++) {
+        switch (u8(&in) % 10) {
+        case 0: d.gravity[0] = fval(&in, -100.0f, 100.0f); break;
+        case 1: d.gravity[1] = fval(&in, -100.0f, 100.0f); break;
+        case 2: d.cfl = fval(&in, 0.0f, 1.5f); break;
+        case 3: d.max_substep = fval(&in, 1e-5f, 0.1f); break;
+        case 4: d.max_substeps = ival(&in, 1, 300); break;
+        case 5: d.boundary = (mpmBoundary)ival(&in, -1, 3); break;
+        case 6: d.friction = fval(&in, 0.0f, 2.0f); break;
+        case 7: d.seed = u32(&in); break;
+        case 8: d.threads = ival(&in, 0, 2); break;
+        default: {
+            int slot = (int)(u8(&in) % MPM_MAX_MATERIALS);
+            d.materials[slot] = random_material(&in);
+        }
+        }
+    }
+    if (d.max_substeps > 300) d.max_substeps = 300; /* keep each input fast */
+    if (d.threads > 2) d.threads = 2;
+    mpmWorld *w = (mpmWorld *)&op;
+    int st = mpm_world_create(&d, &w);
+    if (st != MPM_OK) {
+        ORACLE(st < 0 && w == NULL);
+        return 0;
+    }
+    ORACLE(w != NULL);
+    mpmWorldDef got;
+    ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
+    ORACLE(got.grid_width <= MAXGRID && got.grid_height <= MAXGRID && got.capacity <= MAXCAP);
+    float W = (float)d.grid_width * d.cell_size, H = (float)d.grid_height * d.cell_size;
+    size_t cells_n = (size_t)d.grid_width * (size_t)d.grid_height;
+    static uint8_t map0[MAXGRID * MAXGRID], map1[MAXGRID * MAXGRID];
+
+    for (op = 0; op < 48 && in.n > 0; op++) {
+        uint64_t h0 = mpm_world_hash(w);
+        int n0 = mpm_particles_count(w, MPM_MASK_ALL);
+        ORACLE(mpm_solid_get_map(w, map0, cells_n) == MPM_OK);
+        int r = 0, is_step = 0, mutating = 1;
+        unsigned code = u8(&in) % 20;
+        switch (code) {
+        case 0:
+        case 1: { /* add, maybe with velocities, maybe with a volume */
+            int mat = ival(&in, -1, 16), cnt = ival(&in, 0, 40);
+            int k = cnt > 40 || cnt < 0 ? 40 : cnt;
+            for (int i = 0; i < k; i++) {
+                pts[2 * i] = coord(&in, W);
+                pts[2 * i + 1] = coord(&in, H);
+                vel[2 * i] = fval(&in, -50.0f, 50.0f);
+                vel[2 * i + 1] = fval(&in, -50.0f, 50.0f);
+            }
+            unsigned how = u8(&in);
+            const float *pp = (how & 3) == 3 ? NULL : pts, *vv = (how & 4) ? NULL : vel;
+            if (cnt > 40) cnt = (how & 8) ? cnt : 40; /* a count above the buffer only if capacity catches it */
+            if (cnt > 40 && cnt <= got.capacity - n0) cnt = 40;
+            if (code == 0) r = mpm_particles_add(w, mat, cnt, pp, vv);
+            else r = mpm_particles_add_with_volume(w, mat, cnt, pp, vv, fval(&in, 1e-8f, 1e-2f));
+            if (r >= 0) ORACLE(r == cnt && mpm_particles_count(w, MPM_MASK_ALL) == n0 + cnt);
+            break;
+        }
+        case 2: {
+            int mat = ival(&in, -1, 16);
+            float x0 = coord(&in, W), y0 = coord(&in, H), x1 = coord(&in, W), y1 = coord(&in, H);
+            r = mpm_particles_fill_rect(w, mat, x0, y0, x1, y1, ival(&in, 0, 65), fval(&in, -20, 20), fval(&in, -20, 20),
+                                        u32(&in));
+            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0 + r);
+            break;
+        }
+        case 3: {
+            int mat = ival(&in, -1, 16);
+            float cx = coord(&in, W), cy = coord(&in, H), rad = fval(&in, -0.1f * W, 0.5f * W);
+            r = mpm_particles_fill_circle(w, mat, cx, cy, rad, ival(&in, 0, 65), fval(&in, -20, 20), fval(&in, -20, 20),
+                                          u32(&in));
+            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0 + r);
+            break;
+        }
+        case 4: {
+            float cx = coord(&in, W), cy = coord(&in, H), rad = fval(&in, -0.1f * W, 0.6f * W);
+            uint32_t mask = u32(&in);
+            int before = mpm_particles_count_in_circle(w, cx, cy, rad, mask);
+            r = mpm_particles_erase_circle(w, cx, cy, rad, mask);
+            if (r >= 0) ORACLE(r == before && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            break;
+        }
+        case 5: {
+            float x0 = coord(&in, W), y0 = coord(&in, H), x1 = coord(&in, W), y1 = coord(&in, H);
+            uint32_t mask = u32(&in);
+            int before = mpm_particles_count_in_rect(w, x0, y0, x1, y1, mask);
+            r = mpm_particles_erase_rect(w, x0, y0, x1, y1, mask);
+            if (r >= 0) ORACLE(r == before && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            break;
+        }
+        case 6:
+            r = mpm_particles_convert_circle(w, coord(&in, W), coord(&in, H), fval(&in, -0.1f * W, 0.6f * W), u32(&in),
+                                             ival(&in, -1, 16));
+            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
+            break;
+        case 7:
+            r = mpm_particles_convert_rect(w, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H), u32(&in),
+                                           ival(&in, -1, 16));
+            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
+            break;
+        case 8:
+            r = mpm_solid_set_rect(w, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H), ival(&in, -1, 32),
+                                   u32(&in));
+            break;
+        case 9:
+            r = mpm_solid_set_circle(w, coord(&in, W), coord(&in, H), fval(&in, -0.1f * W, 0.6f * W), ival(&in, -1, 32),
+                                     u32(&in));
+            break;
+        case 10: { /* whole map: random tags, sometimes an invalid one, sometimes a wrong size */
+            unsigned pat = u8(&in), bad = u8(&in);
+            for (size_t c = 0; c < cells_n; c++) map1[c] = (uint8_t)(((c * 2654435761u) >> (pat % 24)) % 3 == 0 ? (pat % 5) : 0);
+            if (bad < 16) map1[(bad * 37u) % cells_n] = (uint8_t)(31 + bad % 3);
+            size_t cnt = bad >= 16 && bad < 24 ? cells_n - 1 : cells_n;
+            r = mpm_solid_set_map(w, bad == 24 ? NULL : map1, cnt);
+            break;
+        }
+        case 11: {
+            mpmMaterialDef m = random_material(&in);
+            r = mpm_world_set_material(w, ival(&in, -1, 16), u8(&in) == 7 ? NULL : &m);
+            if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
+            break;
+        }
+        case 12:
+            r = mpm_world_set_gravity(w, fval(&in, -100, 100), fval(&in, -100, 100));
+            if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
+            break;
+        case 13:
+        case 14:
+        case 15: {
+            is_step = 1;
+            static const float dts[] = {1.0f / 60.0f, 1e-3f, 1e-5f, 0.1f, 0.0f, -1.0f, NAN, INFINITY, 1e30f, 1e-40f};
+            float dt = dts[u8(&in) % 10];
+            r = mpm_world_step(w, dt);
+            if (r >= 0) ORACLE(r <= got.max_substeps);
+            if (!(dt > 0.0f) || !isfinite(dt)) ORACLE(r == MPM_ERR_INVALID);
+            break;
+        }
+        default: { /* queries: never change anything */
+            mutating = 0;
+            unsigned q = u8(&in) % 10;
+            int max = ival(&in, -1, MAXCAP);
+            if (max < 0 || max > MAXCAP) max = MAXCAP;
+            uint32_t mask = u32(&in);
+            switch (q) {
+            case 0: r = mpm_particles_get_positions(w, u8(&in) == 1 ? NULL : fbuf, max); break;
+            case 1: r = mpm_particles_get_velocities(w, fbuf, max); break;
+            case 2: r = mpm_particles_get_materials(w, bbuf, max); break;
+            case 3: r = mpm_particles_get_j(w, fbuf, max); break;
+            case 4: r = mpm_particles_get_deformation(w, fbuf, max / 2); break;
+            case 5: r = mpm_grid_mass(w, mask, fbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
+            case 6: r = mpm_solid_get_map(w, bbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
+            case 7: r = mpm_solid_get(w, coord(&in, W), coord(&in, H)); break;
+            case 8: {
+                int a = mpm_particles_count(w, mask);
+                int b = mpm_particles_count_in_rect(w, -1.0f, -1.0f, W + 1.0f, H + 1.0f, mask);
+                ORACLE(b < 0 || a == b);
+                r = mpm_particles_count_in_circle(w, coord(&in, W), coord(&in, H), fval(&in, 0, W), mask);
+                break;
+            }
+            default: {
+                float s = mpm_world_stable_substep(w);
+                ORACLE(s > 0.0f && isfinite(s));
+                r = MPM_OK;
+            }
+            }
+            if (r >= 0 && q == 5) {
+                for (size_t c = 0; c < cells_n; c++) ORACLE(isfinite(fbuf[c]) && fbuf[c] >= 0.0f);
+            }
+            break;
+        }
+        }
+        /* failure changes nothing (a failed step may have taken substeps before it failed) */
+        if (r < 0 && !(is_step && r == MPM_ERR_UNSTABLE)) {
+            ORACLE(mpm_world_hash(w) == h0);
+            ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
+            ORACLE(mpm_solid_get_map(w, map1, cells_n) == MPM_OK && memcmp(map0, map1, cells_n) == 0);
+            ORACLE(mpm_world_last_error(w)[0] != '\0' || r == MPM_ERR_NULL);
+        }
+        if (!mutating) ORACLE(mpm_world_hash(w) == h0);
+        check_state(w, &got, op);
+    }
+    /* NULL handles never crash */
+    ORACLE(mpm_world_step(NULL, 0.01f) == MPM_ERR_NULL);
+    ORACLE(mpm_particles_count(NULL, MPM_MASK_ALL) == MPM_ERR_NULL);
+    ORACLE(mpm_world_get_stats(NULL, NULL) == MPM_ERR_NULL);
+    mpm_world_destroy(w);
+    mpm_world_destroy(NULL);
+    return 0;
+}
