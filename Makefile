@@ -75,7 +75,7 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 # CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
 # parent, so Check runs every test in-process (each test creates its own world).
 test-c: $(BUILD)/test_mpm test-readme
-	CK_FORK=no $(BUILD)/test_mpm
+	CK_FORK=no OMP_WAIT_POLICY=passive $(BUILD)/test_mpm
 
 # Every suite that a fragment below defines joins `make test`.
 TEST_SUITES := test-c $(if $(wildcard bindings/bindings.mk),test-python) $(if $(wildcard game/game.mk),test-game) \

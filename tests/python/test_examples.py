@@ -11,10 +11,13 @@ from conftest import ROOT
 
 
 def _readme_example():
-    text = (ROOT / "bindings" / "README.md").read_text()
-    m = re.search(r"<!-- readme-example[^>]*-->\s*```python\n(.*?)```", text, flags=re.S)
-    assert m, "README example block not found"
-    return m.group(1)
+    blocks = []
+    for readme in (ROOT / "bindings" / "README.md", ROOT / "README.md"):
+        m = re.search(r"<!-- readme-example[^>]*-->\s*```python\n(.*?)```", readme.read_text(), flags=re.S)
+        assert m, "example block not found in %s" % readme
+        blocks.append(m.group(1))
+    assert blocks[0] == blocks[1], "the root README and bindings/README.md show different examples"
+    return blocks[0]
 
 
 def test_readme_example_is_ten_lines_and_runs_as_written(tmp_path):
