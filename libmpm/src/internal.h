@@ -129,4 +129,23 @@ static inline void mpm__weights(float fx, float w[3]) {
     w[1] = 1.0f - w[0] - w[2];
 }
 
+/* The 3x3 stencil of a particle at (x, y) metres: base node (bx, by) =
+ * floor(x/dx - 1), offsets fx, fy in [0.5, 1.5) (grid units, from the base
+ * node) and the weights along each axis. Shared by P2G, G2P and the mass splat
+ * so that all three see the same nodes and weights. */
+typedef struct mpmStencil {
+    int bx, by;
+    float fx, fy, wx[3], wy[3];
+} mpmStencil;
+
+static inline void mpm__stencil(double x, double y, float inv_dx, mpmStencil *s) {
+    double gx = x * (double)inv_dx, gy = y * (double)inv_dx;
+    s->bx = (int)(gx - 1.0);
+    s->by = (int)(gy - 1.0);
+    s->fx = (float)(gx - 0.5 - s->bx);
+    s->fy = (float)(gy - 0.5 - s->by);
+    mpm__weights(s->fx, s->wx);
+    mpm__weights(s->fy, s->wy);
+}
+
 #endif

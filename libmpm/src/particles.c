@@ -384,11 +384,10 @@ int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
     for (int i = 0; i < p->count; i++) {
         if (!((mask >> p->mat[i]) & 1u)) continue;
         float m = p->vol[i] * w->def.materials[p->mat[i]].density;
-        double gx = p->x[i] * (double)w->inv_dx, gy = p->y[i] * (double)w->inv_dx;
-        int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
-        float wx[3], wy[3];
-        mpm__weights((float)(gx - 0.5 - bx), wx);
-        mpm__weights((float)(gy - 0.5 - by), wy);
+        mpmStencil st;
+        mpm__stencil(p->x[i], p->y[i], w->inv_dx, &st);
+        const int bx = st.bx, by = st.by;
+        const float *wx = st.wx, *wy = st.wy;
         for (int b = 0; b < 3; b++)
             for (int a = 0; a < 3; a++) out[(size_t)(by + b) * w->nx + (size_t)(bx + a)] += m * wx[a] * wy[b];
     }

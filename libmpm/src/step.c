@@ -216,12 +216,10 @@ void mpm__sort_particles(mpmWorld *w) {
 static void p2g_particle(mpmWorld *w, int i, float dt) {
     const mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
-    double gx = p->x[i] * (double)inv_dx, gy = p->y[i] * (double)inv_dx;
-    int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
-    float fx = (float)(gx - 0.5 - bx), fy = (float)(gy - 0.5 - by);
-    float wx[3], wy[3];
-    mpm__weights(fx, wx);
-    mpm__weights(fy, wy);
+    mpmStencil st;
+    mpm__stencil(p->x[i], p->y[i], inv_dx, &st);
+    const int bx = st.bx, by = st.by;
+    const float fx = st.fx, fy = st.fy, *wx = st.wx, *wy = st.wy;
     int id = p->mat[i];
     const mpmMaterialDef *md = &w->def.materials[id];
     float mass = p->vol[i] * md->density;
@@ -348,12 +346,10 @@ static int stage_grid_update(mpmWorld *w, float dt) {
 static void g2p(const mpmWorld *w, int i, float v[2], float C[4]) {
     const mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
-    double gx = p->x[i] * (double)inv_dx, gy = p->y[i] * (double)inv_dx;
-    int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
-    float fx = (float)(gx - 0.5 - bx), fy = (float)(gy - 0.5 - by);
-    float wx[3], wy[3];
-    mpm__weights(fx, wx);
-    mpm__weights(fy, wy);
+    mpmStencil st;
+    mpm__stencil(p->x[i], p->y[i], inv_dx, &st);
+    const int bx = st.bx, by = st.by;
+    const float fx = st.fx, fy = st.fy, *wx = st.wx, *wy = st.wy;
     float vx, vy, b00, b01, b10, b11;
 #ifdef MPM_SSE
     /* lanes {m, vx, vy, mu}: sum w u, w u dxp and w u dy over the 3x3 nodes */
