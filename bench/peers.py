@@ -49,6 +49,43 @@ def main():
     ti.init(arch=ti.cpu, cpu_max_num_threads=args.threads, default_fp=ti.f32, offline_cache=True,
             log_level=ti.WARN)
 
+    # The pieces both scenes share, as in mpm88/mpm99: quadratic B-spline
+    # stencil, APIC scatter and gather, and mpm88's 3-cell wall clamp.
+    @ti.func
+    def stencil(xp, dx):
+        g = xp / dx
+        b = int(g - 0.5)
+        f = g - b
+        w = ti.Matrix.rows([0.5 * (1.5 - f) ** 2, 0.75 - (f - 1.0) ** 2, 0.5 * (f - 0.5) ** 2])
+        return b, f, w
+
+    @ti.func
+    def scatter(gv: ti.template(), gm: ti.template(), b, f, w, dx, mass, mv, A):
+        for i, j in ti.static(ti.ndrange(3, 3)):
+            o = ti.Vector([i, j])
+            wt = w[i, 0] * w[j, 1]
+            gv[b + o] += wt * (mv + A @ ((o - f) * dx))
+            gm[b + o] += wt * mass
+
+    @ti.func
+    def gather(gv: ti.template(), b, f, w, dx):
+        nv = ti.Vector.zero(ti.f32, 2)
+        nC = ti.Matrix.zero(ti.f32, 2, 2)
+        for i, j in ti.static(ti.ndrange(3, 3)):
+            o = ti.Vector([i, j])
+            wt = w[i, 0] * w[j, 1]
+            u = gv[b + o]
+            nv += wt * u
+            nC += 4.0 * wt * u.outer_product((o - f) * dx) / dx ** 2
+        return nv, nC
+
+    @ti.func
+    def walls(gv: ti.template(), i, j, res):
+        if i < 3 and gv[i, j][0] < 0: gv[i, j][0] = 0
+        if i > res - 3 and gv[i, j][0] > 0: gv[i, j][0] = 0
+        if j < 3 and gv[i, j][1] < 0: gv[i, j][1] = 0
+        if j > res - 3 and gv[i, j][1] > 0: gv[i, j][1] = 0
+
     def water_scene(n, res):
         dx = 1.0 / res
         dt = 2e-4 * 128 / res
@@ -77,40 +114,18 @@ def main():
                 gm[I] = 0.0
                 gv[I] = ti.Vector.zero(ti.f32, 2)
             for p in range(n):
-                g = x[p] / dx
-                b = int(g - 0.5)
-                f = g - b
-                w = [0.5 * (1.5 - f) ** 2, 0.75 - (f - 1.0) ** 2, 0.5 * (f - 0.5) ** 2]
+                b, f, w = stencil(x[p], dx)
                 s = -dt * 4.0 * E * vol * (J[p] - 1.0) / dx ** 2
                 A = ti.Matrix([[s, 0.0], [0.0, s]]) + mass * C[p]
-                for i, j in ti.static(ti.ndrange(3, 3)):
-                    o = ti.Vector([i, j])
-                    d = (o - f) * dx
-                    wt = w[i][0] * w[j][1]
-                    gv[b + o] += wt * (mass * v[p] + A @ d)
-                    gm[b + o] += wt * mass
+                scatter(gv, gm, b, f, w, dx, mass, mass * v[p], A)
             for i, j in gm:
                 if gm[i, j] > 0:
                     gv[i, j] /= gm[i, j]
                 gv[i, j][1] -= dt * 9.8
-                if i < 3 and gv[i, j][0] < 0: gv[i, j][0] = 0
-                if i > res - 3 and gv[i, j][0] > 0: gv[i, j][0] = 0
-                if j < 3 and gv[i, j][1] < 0: gv[i, j][1] = 0
-                if j > res - 3 and gv[i, j][1] > 0: gv[i, j][1] = 0
+                walls(gv, i, j, res)
             for p in range(n):
-                g = x[p] / dx
-                b = int(g - 0.5)
-                f = g - b
-                w = [0.5 * (1.5 - f) ** 2, 0.75 - (f - 1.0) ** 2, 0.5 * (f - 0.5) ** 2]
-                nv = ti.Vector.zero(ti.f32, 2)
-                nC = ti.Matrix.zero(ti.f32, 2, 2)
-                for i, j in ti.static(ti.ndrange(3, 3)):
-                    o = ti.Vector([i, j])
-                    d = (o - f) * dx
-                    wt = w[i][0] * w[j][1]
-                    u = gv[b + o]
-                    nv += wt * u
-                    nC += 4.0 * wt * u.outer_product(d) / dx ** 2
+                b, f, w = stencil(x[p], dx)
+                nv, nC = gather(gv, b, f, w, dx)
                 v[p] = nv
                 x[p] += dt * nv
                 J[p] *= 1.0 + dt * nC.trace()
@@ -156,10 +171,7 @@ def main():
                 gm[I] = 0.0
                 gv[I] = ti.Vector.zero(ti.f32, 2)
             for p in range(n):
-                g = x[p] / dx
-                b = int(g - 0.5)
-                f = g - b
-                w = [0.5 * (1.5 - f) ** 2, 0.75 - (f - 1.0) ** 2, 0.5 * (f - 0.5) ** 2]
+                b, f, w = stencil(x[p], dx)
                 F[p] = (ti.Matrix.identity(ti.f32, 2) + dt * C[p]) @ F[p]
                 h = ti.exp(10 * (1.0 - Jp[p]))
                 if mat[p] == 1:
@@ -199,34 +211,15 @@ def main():
                     stress = 2 * mu * (F[p] - U @ V.transpose()) @ F[p].transpose() + \
                         ti.Matrix.identity(ti.f32, 2) * la * Jv * (Jv - 1)
                 A = (-dt * vol * 4 / dx ** 2) * stress + mass * C[p]
-                for i, j in ti.static(ti.ndrange(3, 3)):
-                    o = ti.Vector([i, j])
-                    d = (o - f) * dx
-                    wt = w[i][0] * w[j][1]
-                    gv[b + o] += wt * (mass * v[p] + A @ d)
-                    gm[b + o] += wt * mass
+                scatter(gv, gm, b, f, w, dx, mass, mass * v[p], A)
             for i, j in gm:
                 if gm[i, j] > 0:
                     gv[i, j] /= gm[i, j]
                     gv[i, j][1] -= dt * 50
-                    if i < 3 and gv[i, j][0] < 0: gv[i, j][0] = 0
-                    if i > res - 3 and gv[i, j][0] > 0: gv[i, j][0] = 0
-                    if j < 3 and gv[i, j][1] < 0: gv[i, j][1] = 0
-                    if j > res - 3 and gv[i, j][1] > 0: gv[i, j][1] = 0
+                    walls(gv, i, j, res)
             for p in range(n):
-                g = x[p] / dx
-                b = int(g - 0.5)
-                f = g - b
-                w = [0.5 * (1.5 - f) ** 2, 0.75 - (f - 1.0) ** 2, 0.5 * (f - 0.5) ** 2]
-                nv = ti.Vector.zero(ti.f32, 2)
-                nC = ti.Matrix.zero(ti.f32, 2, 2)
-                for i, j in ti.static(ti.ndrange(3, 3)):
-                    o = ti.Vector([i, j])
-                    d = (o - f) * dx
-                    wt = w[i][0] * w[j][1]
-                    u = gv[b + o]
-                    nv += wt * u
-                    nC += 4.0 * wt * u.outer_product(d) / dx ** 2
+                b, f, w = stencil(x[p], dx)
+                nv, nC = gather(gv, b, f, w, dx)
                 v[p], C[p] = nv, nC
                 x[p] += dt * nv
 
