@@ -328,7 +328,7 @@ int main(int argc, char **argv) {
     FILE *out = fopen(csv, "w");
     if (out)
         fprintf(out, "scene,particles,threads,substeps,frames,seconds,ms_per_frame,mpss,best_mpss,cpu_seconds,mpss_per_cpu,"
-                     "speedup,same_hash_all_threads,note\n");
+                     "speedup,same_hash_all_threads,note,hash\n");
     else fprintf(stderr, "bench: cannot write %s; table only\n", csv);
 
     double water128_s[MAX_THREADS] = {0};
@@ -359,8 +359,9 @@ int main(int argc, char **argv) {
             printf("%-9s %6d %3d %8lld %9.2f %8.3f %8.2f %8.2f %8.2f %6.2fx %5s  %s\n", sc->name, r->particles, threads[k],
                    r->substeps, msf, r->seconds, mpss, best, percpu, sp, det ? "same" : "DIFF", note);
             if (out)
-                fprintf(out, "%s,%d,%d,%lld,%d,%.6f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%d,%s\n", sc->name, r->particles, threads[k],
-                        r->substeps, sc->frames, r->seconds, msf, mpss, best, r->cpu, percpu, sp, det, note);
+                fprintf(out, "%s,%d,%d,%lld,%d,%.6f,%.4f,%.4f,%.4f,%.6f,%.4f,%.4f,%d,%s,%016llx\n", sc->name, r->particles,
+                        threads[k], r->substeps, sc->frames, r->seconds, msf, mpss, best, r->cpu, percpu, sp, det, note,
+                        (unsigned long long)r->hash);
         }
         fflush(stdout);
     }

@@ -17,7 +17,8 @@ The sources found are copied into ``build/_libmpm/`` (keeping their
 modification times, so setuptools rebuilds when a source changes) and compiled
 from there with relative paths.
 
-Flags: ``-std=c99 -O3 -fopenmp`` and ``-fopenmp -lm`` at link time, never
+Flags: ``-std=c99 -O3 -fno-math-errno -fopenmp`` (as the Makefile: sqrtf as one
+instruction, results unchanged) and ``-fopenmp -lm`` at link time, never
 ``-ffast-math`` (the library's NaN checks rely on IEEE semantics).  Extra
 compiler flags can be given in ``$MPM_EXTRA_CFLAGS`` (for example
 ``-march=native``).
@@ -147,7 +148,7 @@ def source_digest(libmpm_dir):
 
 
 def _compile_args():
-    args = ["-std=c99", "-O3", "-fopenmp"]
+    args = ["-std=c99", "-O3", "-fno-math-errno", "-fopenmp"]
     extra = os.environ.get("MPM_EXTRA_CFLAGS", "").split()
     if any(a in ("-ffast-math", "-Ofast") for a in extra):
         raise RuntimeError("libmpm must not be built with -ffast-math/-Ofast (it removes the NaN checks)")

@@ -29,6 +29,8 @@ typedef struct mpmGridNode {
 typedef struct mpmMaterialCache {
     float mu, lambda;      /* Lame parameters, Pa */
     float wave_speed;      /* P-wave speed sqrt((lambda + 2 mu)/rho), m/s, before hardening */
+    float stable_speed;    /* sqrt(2 (lambda + mu)/rho), m/s, before hardening: the explicit
+                              substep is stable only while dt < dx / stable_speed */
     float dp_alpha;        /* Drucker-Prager slope (SAND) */
     float dp_k;            /* Drucker-Prager cohesion term (SAND), Pa */
 } mpmMaterialCache;
@@ -74,10 +76,15 @@ void mpm__ok(mpmWorld *w);
 /* ---- materials.c ---- */
 int mpm__material_check(const mpmMaterialDef *m, char *why, size_t n);
 void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c);
-/* Kirchhoff stress tau = P F^T of particle i (row-major 2x2), and the plastic
- * return mapping after F is updated. Both dispatch on the model. */
+/* Kirchhoff stress tau = P F^T of particle i (row-major 2x2), any model. */
 void mpm__stress(const mpmWorld *w, int i, float tau[4]);
-int mpm__plasticity(const mpmWorld *w, int i);
+/* Across a batch of n <= MPM_BATCH particles i0 .. i0+n-1 of one material id:
+ * the stress of an elastic, snow or sand model, and the plastic return mapping
+ * (snow, sand) after F is updated, for the lanes with on[l] set. Vectorised,
+ * one model per loop; the one place each model's maths lives. */
+#define MPM_BATCH 16
+void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]);
+void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on);
 float mpm__wave_speed(const mpmWorld *w, int i);
 float mpm__wave_speed_j(const mpmWorld *w, int material, float j); /* monotone in j */
 
@@ -113,10 +120,18 @@ static inline int mpm__shape_contains(const mpmShape *s, float x, float y) {
 /* ---- shared small maths ---- */
 static inline int mpm__finite(float v) { return v - v == 0.0f; }
 
-/* Isotropic Kirchhoff stress of the weakly compressible fluid, K J (J - 1)
- * (energy K/2 (J - 1)^2); shared by mpm__stress and step.c's fluid-only fast
- * path so the two can never disagree. */
-static inline float mpm__fluid_tau(float bulk, float J) { return bulk * J * (J - 1.0f); }
+/* Isotropic Kirchhoff stress of the weakly compressible fluid, tau = K (J - 1)
+ * (energy K (J - 1 - ln J); Cauchy pressure p = -tau/J = K (1/J - 1), which
+ * grows without bound as J -> 0). Why this equation of state, and the wave
+ * speed it implies: see mpm__stress in materials.c. Shared by mpm__stress and
+ * step.c's fluid-only fast path so the two can never disagree. */
+static inline float mpm__fluid_tau(float bulk, float J) { return bulk * (J - 1.0f); }
+
+/* Its stiffness J d tau/dJ (= K J), Pa: sets the fluid's stability speed
+ * sqrt(2 J (d tau/dJ) / rho0) (mpm__wave_speed_j). Keep it J times the
+ * derivative of mpm__fluid_tau; for J <= 1 the wave speed uses the J = 1 value,
+ * an upper bound only while this is increasing in J. */
+static inline float mpm__fluid_stiffness(float bulk, float J) { return bulk * J; }
 
 /* Quadratic B-spline weights (Hu et al. 2018, eq. 123 of the MPM course notes):
  * fx is the particle position relative to the base node, in [0.5, 1.5). */

@@ -104,12 +104,14 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c) {
     if (m->model == MPM_MODEL_FLUID) {
         c->lambda = m->bulk_modulus;
         c->wave_speed = sqrtf(m->bulk_modulus / m->density);
+        c->stable_speed = sqrtf(2.0f * m->bulk_modulus / m->density);
         return;
     }
     float E = m->youngs_modulus, nu = m->poisson_ratio;
     c->mu = E / (2.0f * (1.0f + nu));
     c->lambda = E * nu / ((1.0f + nu) * (1.0f - 2.0f * nu));
     c->wave_speed = sqrtf((c->lambda + 2.0f * c->mu) / m->density);
+    c->stable_speed = sqrtf(2.0f * (c->lambda + c->mu) / m->density);
     if (m->model == MPM_MODEL_SAND) {
         /* In 2D the Drucker-Prager cone fitted to Mohr-Coulomb in the plane
          * (the plane-strain fit) is exact: Mohr's circle radius |t1 - t2|/2 <=
@@ -127,7 +129,7 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c) {
 /* ---- stress: Kirchhoff tau = P F^T, per model ------------------------------ */
 
 /* Fixed-corotated (Stomakhin et al. 2012): tau = 2 mu (F - R) F^T + lambda J (J - 1) I. */
-static void stress_corotated(float mu, float lambda, const float F[4], float tau[4]) {
+MPM_INLINE void stress_corotated(float mu, float lambda, const float F[4], float tau[4]) {
     float R[4];
     mpm__polar_r(F, R);
     float J = F[0] * F[3] - F[1] * F[2];
@@ -140,8 +142,54 @@ static void stress_corotated(float mu, float lambda, const float F[4], float tau
 }
 
 /* Stomakhin et al. 2013 eq. 1: the Lame parameters harden by exp(xi (1 - Jp)). */
-static float snow_hardening(const mpmMaterialDef *m, float jp) {
-    return expf(m->hardening * (1.0f - jp));
+MPM_INLINE float snow_hardening(float hardening, float jp) {
+    return mpm__expf(hardening * (1.0f - jp));
+}
+
+/* St. Venant-Kirchhoff with Hencky strain (Klar et al. 2016, eq. 26):
+ * tau = U (2 mu e + lambda tr(e) I) U^T with e = log(sigma). */
+MPM_INLINE void stress_hencky(float mu, float lambda, const float F[4], float tau[4]) {
+    float U[4], sg[2], V[4];
+    mpm__svd(F, U, sg, V);
+    float e0 = mpm__log_abs(sg[0]), e1 = mpm__log_abs(sg[1]);
+    float l = lambda * (e0 + e1);
+    float d[2] = {2.0f * mu * e0 + l, 2.0f * mu * e1 + l};
+    mpm__usv(U, d, U, tau);
+}
+
+/* Kirchhoff stress of particles i0 .. i0+n-1 (n <= MPM_BATCH), all of
+ * material id, an elastic, snow or sand model: one model per loop, across the
+ * particles, so it vectorises (linalg.h is branch-free). */
+void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]) {
+    const mpmParticles *p = &w->p;
+    const mpmMaterialDef *m = &w->def.materials[id];
+    const float mu = w->cache[id].mu, lambda = w->cache[id].lambda, xi = m->hardening;
+    /* restrict, not `omp simd`: GCC 12 does not vectorise omp-simd loops over
+     * the small local arrays of linalg.h, but does vectorise these */
+    const float *restrict f00 = p->f00 + i0, *restrict f01 = p->f01 + i0, *restrict f10 = p->f10 + i0,
+                *restrict f11 = p->f11 + i0, *restrict jp = p->j + i0;
+    float *restrict t0 = tau[0], *restrict t1 = tau[1], *restrict t2 = tau[2], *restrict t3 = tau[3];
+    const int snow = m->model == MPM_MODEL_SNOW;
+    switch (m->model) {
+    case MPM_MODEL_ELASTIC:
+    case MPM_MODEL_SNOW:
+        for (int l = 0; l < n; l++) {
+            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, t[4];
+            float h = snow ? snow_hardening(xi, jp[l]) : 1.0f;
+            stress_corotated(mu * h, lambda * h, F, t);
+            t0[l] = t[0]; t1[l] = t[1]; t2[l] = t[2]; t3[l] = t[3];
+        }
+        return;
+    case MPM_MODEL_SAND:
+        for (int l = 0; l < n; l++) {
+            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, t[4];
+            stress_hencky(mu, lambda, F, t);
+            t0[l] = t[0]; t1[l] = t[1]; t2[l] = t[2]; t3[l] = t[3];
+        }
+        return;
+    default:
+        for (int l = 0; l < n; l++) tau[0][l] = tau[1][l] = tau[2][l] = tau[3][l] = 0.0f;
+    }
 }
 
 void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
@@ -149,12 +197,26 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
     int id = p->mat[i];
     const mpmMaterialDef *m = &w->def.materials[id];
     const mpmMaterialCache *c = &w->cache[id];
-    float F[4] = {p->f00[i], p->f01[i], p->f10[i], p->f11[i]};
     switch (m->model) {
     case MPM_MODEL_FLUID: {
-        /* Weakly compressible: energy K/2 (J-1)^2 gives tau = K J (J - 1) I.
-         * Known limit: the Cauchy pressure K (1 - J) stops growing as J -> 0, so
-         * very hard impacts can crush water (docs/RELIABILITY.md, open).
+        /* Weakly compressible fluid, tau = K (J - 1) I (mpm__fluid_tau), from the
+         * volumetric energy psi(J) = K (J - 1 - ln J) (tau = J psi'(J)): one of
+         * the standard volumetric energies (Doll & Schweizerhof 2000, J. Appl.
+         * Mech. 67, 17-21) and the pressure of Hu et al.'s mpm88 (tau = E (J - 1)).
+         * Its Cauchy pressure p = -tau/J = K (1/J - 1) = K (rho/rho0 - 1) is the
+         * linear equation of state of weakly compressible SPH (the Tait/Cole
+         * form B ((rho/rho0)^gamma - 1) with gamma = 1; Monaghan 1994, J. Comput.
+         * Phys. 110, 399-406).
+         * Why not the previous K J (J - 1) (energy K/2 (J - 1)^2): its pressure
+         * K (1 - J) stays below K and its energy below K/2 as J -> 0, so a hard
+         * impact could crush water to J = 0 (docs/RELIABILITY.md, finding 2);
+         * here psi -> infinity as J -> 0, so no finite kinetic energy can.
+         * Why not Tait with gamma = 7: its sound speed grows as J^-3, and soft
+         * water (TaiCro's, c = 1.2 m/s) sits at J ~ 0.6 at the bottom of a pool,
+         * where that is 4.6 times the substeps.
+         * Tension: the tensile Cauchy stress K (1 - 1/J) stays below K as
+         * J -> infinity (the old one grew as K (J - 1)); water holds little
+         * tension, and a bounded one keeps stretched spray from snapping back.
          * Viscosity adds the deviatoric Kirchhoff stress J eta (C + C^T - tr C I),
          * with C (the MLS affine matrix) standing in for the velocity gradient. */
         float J = p->j[i];
@@ -172,22 +234,11 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
         return;
     }
     case MPM_MODEL_ELASTIC:
-        stress_corotated(c->mu, c->lambda, F, tau);
-        return;
-    case MPM_MODEL_SNOW: {
-        float h = snow_hardening(m, p->j[i]);
-        stress_corotated(c->mu * h, c->lambda * h, F, tau);
-        return;
-    }
+    case MPM_MODEL_SNOW:
     case MPM_MODEL_SAND: {
-        /* St. Venant-Kirchhoff with Hencky strain (Klar et al. 2016, eq. 26):
-         * tau = U (2 mu e + lambda tr(e) I) U^T with e = log(sigma). */
-        float U[4], s[2], V[4];
-        mpm__svd(F, U, s, V);
-        float e0 = logf(fmaxf(fabsf(s[0]), 1e-6f)), e1 = logf(fmaxf(fabsf(s[1]), 1e-6f));
-        float l = c->lambda * (e0 + e1);
-        float d[2] = {2.0f * c->mu * e0 + l, 2.0f * c->mu * e1 + l};
-        mpm__usv(U, d, U, tau);
+        float t[4][MPM_BATCH];
+        mpm__stress_batch(w, id, i, 1, t);
+        for (int k = 0; k < 4; k++) tau[k] = t[k][0];
         return;
     }
     default:
@@ -199,73 +250,115 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
 
 /* Snow (Stomakhin et al. 2013, sec. 5): clamp the elastic singular values to
  * [1 - theta_c, 1 + theta_s]; what is clamped away moves into Jp. */
-static void plastic_snow(mpmWorld *w, int i, const mpmMaterialDef *m) {
-    mpmParticles *p = &w->p;
-    float F[4] = {p->f00[i], p->f01[i], p->f10[i], p->f11[i]};
-    float U[4], s[2], V[4];
-    mpm__svd(F, U, s, V);
-    float lo = 1.0f - m->critical_compression, hi = 1.0f + m->critical_stretch;
-    float c0 = fminf(fmaxf(s[0], lo), hi), c1 = fminf(fmaxf(s[1], lo), hi);
-    float jp = p->j[i] * (s[0] * s[1]) / (c0 * c1);
-    /* Clamp Jp so exp(xi (1 - Jp)) cannot overflow (and the wave speed stays bounded). */
-    if (!(jp >= m->plastic_j_min)) jp = m->plastic_j_min; /* also catches NaN */
-    if (jp > m->plastic_j_max) jp = m->plastic_j_max;
-    p->j[i] = jp;
-    float d[2] = {c0, c1}, Fn[4];
-    mpm__usv(U, d, V, Fn);
-    p->f00[i] = Fn[0]; p->f01[i] = Fn[1]; p->f10[i] = Fn[2]; p->f11[i] = Fn[3];
+MPM_INLINE void plastic_snow(float lo, float hi, float jmin, float jmax, float F[4], float *jp) {
+    float U[4], sg[2], V[4];
+    mpm__svd(F, U, sg, V);
+    float c0 = mpm__minf(mpm__maxf(sg[0], lo), hi), c1 = mpm__minf(mpm__maxf(sg[1], lo), hi);
+    float j = *jp * (sg[0] * sg[1]) / (c0 * c1);
+    /* Clamp Jp so exp(xi (1 - Jp)) cannot overflow (and the wave speed stays
+     * bounded); the first select also catches NaN. */
+    j = j >= jmin ? j : jmin;
+    *jp = j > jmax ? jmax : j;
+    float d[2] = {c0, c1};
+    mpm__usv(U, d, V, F);
 }
 
 /* Sand (Klar et al. 2016, Alg. 2 / eq. 27), in Hencky strain e = log sigma:
- * tension beyond cohesion projects to the cone tip, otherwise the deviatoric
- * part shrinks by the plastic multiplier dgamma. */
-static void plastic_sand(mpmWorld *w, int i, const mpmMaterialCache *c) {
-    mpmParticles *p = &w->p;
-    float F[4] = {p->f00[i], p->f01[i], p->f10[i], p->f11[i]};
-    float U[4], s[2], V[4];
-    mpm__svd(F, U, s, V);
-    float e0 = logf(fmaxf(fabsf(s[0]), 1e-6f)), e1 = logf(fmaxf(fabsf(s[1]), 1e-6f));
+ * tension beyond cohesion projects to the cone tip (case II), otherwise the
+ * deviatoric part shrinks by the plastic multiplier dgamma (case III); inside
+ * the cone (case I) F is kept as it is. Cases are selects, not branches. */
+MPM_INLINE void plastic_sand(float a, float k, float F[4]) {
+    float U[4], sg[2], V[4];
+    mpm__svd(F, U, sg, V);
+    float e0 = mpm__log_abs(sg[0]), e1 = mpm__log_abs(sg[1]);
     float tr = e0 + e1;
     float h0 = e0 - 0.5f * tr, h1 = e1 - 0.5f * tr;
     float hn = sqrtf(h0 * h0 + h1 * h1);
-    float a = c->dp_alpha, k = c->dp_k;
-    if (a > 0.0f && a * tr - k >= 0.0f) {
-        /* Case II: the tip of the cone; pure (cohesive) dilation remains. */
-        e0 = e1 = (a > 0.0f ? 0.5f * k / a : 0.0f);
-    } else {
-        float dg = hn + a * tr - k;
-        if (dg <= 0.0f && !(s[0] < 0.0f || s[1] < 0.0f)) return; /* Case I: elastic, F unchanged */
-        if (dg > 0.0f && hn > 0.0f) {
-            float f = 1.0f - dg / hn; /* Case III: project the deviator onto the cone */
-            e0 = 0.5f * tr + h0 * f;
-            e1 = 0.5f * tr + h1 * f;
-        }
-    }
-    float d[2] = {expf(e0), expf(e1)}, Fn[4];
+    int tip = (a > 0.0f) & (a * tr - k >= 0.0f);
+    float dg = hn + a * tr - k;
+    int elastic = !tip & (dg <= 0.0f) & !((sg[0] < 0.0f) | (sg[1] < 0.0f));
+    int project = !tip & (dg > 0.0f) & (hn > 0.0f);
+    float f = 1.0f - dg / (project ? hn : 1.0f);
+    float tipe = a > 0.0f ? 0.5f * k / (a > 0.0f ? a : 1.0f) : 0.0f;
+    e0 = tip ? tipe : project ? 0.5f * tr + h0 * f : e0;
+    e1 = tip ? tipe : project ? 0.5f * tr + h1 * f : e1;
+    float d[2] = {mpm__expf(e0), mpm__expf(e1)}, Fn[4];
     mpm__usv(U, d, V, Fn);
-    p->f00[i] = Fn[0]; p->f01[i] = Fn[1]; p->f10[i] = Fn[2]; p->f11[i] = Fn[3];
+    for (int q = 0; q < 4; q++) F[q] = elastic ? F[q] : Fn[q];
 }
 
-int mpm__plasticity(const mpmWorld *cw, int i) {
-    mpmWorld *w = (mpmWorld *)cw;
-    int id = w->p.mat[i];
+/* The plastic return mapping of particles i0 .. i0+n-1 (n <= MPM_BATCH), all
+ * of material id, for the lanes with on[l] set, across the batch. */
+void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
+    mpmParticles *p = &w->p;
     const mpmMaterialDef *m = &w->def.materials[id];
-    if (m->model == MPM_MODEL_SNOW) plastic_snow(w, i, m);
-    else if (m->model == MPM_MODEL_SAND) plastic_sand(w, i, &w->cache[id]);
-    return 0;
+    const mpmMaterialCache *c = &w->cache[id];
+    float *restrict f00 = p->f00 + i0, *restrict f01 = p->f01 + i0, *restrict f10 = p->f10 + i0,
+          *restrict f11 = p->f11 + i0, *restrict jp = p->j + i0;
+    /* constants in locals: the stores below could alias the material tables */
+    const float lo = 1.0f - m->critical_compression, hi = 1.0f + m->critical_stretch;
+    const float jmin = m->plastic_j_min, jmax = m->plastic_j_max, a = c->dp_alpha, k = c->dp_k;
+    if (m->model == MPM_MODEL_SNOW) {
+        for (int l = 0; l < n; l++) {
+            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, j = jp[l];
+            plastic_snow(lo, hi, jmin, jmax, F, &j);
+            f00[l] = on[l] ? F[0] : f00[l]; f01[l] = on[l] ? F[1] : f01[l];
+            f10[l] = on[l] ? F[2] : f10[l]; f11[l] = on[l] ? F[3] : f11[l];
+            jp[l] = on[l] ? j : jp[l];
+        }
+    } else if (m->model == MPM_MODEL_SAND) {
+        for (int l = 0; l < n; l++) {
+            float F[4] = {f00[l], f01[l], f10[l], f11[l]};
+            plastic_sand(a, k, F);
+            f00[l] = on[l] ? F[0] : f00[l]; f01[l] = on[l] ? F[1] : f01[l];
+            f10[l] = on[l] ? F[2] : f10[l]; f11[l] = on[l] ? F[3] : f11[l];
+        }
+    }
 }
 
 /* P-wave speed of particle i, m/s: sets the stability bound dt <= cfl dx / (|v| + c)
  * (Sun, Shinar & Schroeder 2020). Snow's hardening raises the moduli by h, so c
- * by sqrt(h); a stretched fluid (J > 1) stiffens as d tau/dJ = K (2J - 1). */
+ * by sqrt(h).
+ * The fluid is barotropic, p(rho) with p = -tau/J and rho = rho0/J, so its sound
+ * speed is c^2 = dp/drho (e.g. Landau & Lifshitz, Fluid Mechanics, sec. 64):
+ *     c^2 = (dp/dJ) / (drho/dJ) = (J dtau/dJ - tau) / rho0.
+ * The first term is the stiffness of tau itself, the second the geometric one
+ * (the current density rho0/J). For tau = K (J - 1) this is K J - K (J - 1) = K
+ * for every J: c = sqrt(K/rho0) exactly, the cached wave speed. (The previous
+ * tau = K J (J - 1) had c = J sqrt(K/rho0), vanishing as J -> 0; the controller
+ * used sqrt(d tau/dJ / rho0) = sqrt(K (2J - 1)/rho0) for J > 1.)
+ *
+ * The c returned is the larger of that wave speed and cfl times the stability
+ * speed c_s, so that every cfl <= 1 keeps the substep inside the explicit limit
+ * dt < dx / c_s, which is below the P-wave CFL 1 (bug A, docs/RELIABILITY.md):
+ * with lumped grid mass the highest frequency of the whole system is at most the
+ * highest frequency of one particle on its own 3x3 nodes (the element eigenvalue
+ * bound: sparse particles, spray, are the worst case). For one particle the APIC
+ * transfer keeps v and C exactly, so the substep is symplectic Euler on its
+ * affine modes, stable only while dt omega < 2. With D = dx^2/4 I the inertia of
+ * an affine mode is m dx^2/4 per |C|^2, and the stiffest one, a dilatation, has
+ * omega^2 = 8 (lambda + mu) / (rho dx^2), so c_s = omega dx / 2 =
+ * sqrt(2 (lambda + mu) / rho). For a fluid lambda + mu is its stiffness
+ * J d tau/dJ at the current J (mpm__fluid_stiffness; V0 and m are fixed, so the
+ * geometric term of the sound speed does not enter): c_s = sqrt(2 K J / rho0).
+ * In units of the P-wave speed the limit is CFL 1/sqrt(2) = 0.71 for a fluid at
+ * J = 1, 0.84 for nu = 0.3, 0.89 for nu = 0.2 (one particle at a fixed substep
+ * blows up at 0.72 (water) and 0.84 (jelly)). For J <= 1 the fluid's c_s uses
+ * the J = 1 value, an upper bound; both terms stay monotone in j. */
 float mpm__wave_speed(const mpmWorld *w, int i) { return mpm__wave_speed_j(w, w->p.mat[i], w->p.j[i]); }
 
 /* The same for a particle of material id whose j field is j. step.c takes the
  * CFL bound from the extremes of j per material, so this must stay monotone in j. */
 float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     const mpmMaterialDef *m = &w->def.materials[id];
-    float c = w->cache[id].wave_speed;
-    if (m->model == MPM_MODEL_SNOW) return c * sqrtf(snow_hardening(m, j));
-    if (m->model == MPM_MODEL_FLUID) return j > 1.0f ? c * sqrtf(2.0f * j - 1.0f) : c;
-    return c;
+    float c = w->cache[id].wave_speed, cs = w->cache[id].stable_speed;
+    if (m->model == MPM_MODEL_SNOW) {
+        float h = sqrtf(snow_hardening(m->hardening, j));
+        c *= h;
+        cs *= h;
+    } else if (m->model == MPM_MODEL_FLUID && j > 1.0f) {
+        /* c = sqrt(K/rho0) at every J (see above); c_s grows as sqrt(J d tau/dJ / K) */
+        cs *= sqrtf(mpm__fluid_stiffness(1.0f, j));
+    }
+    return fmaxf(c, w->def.cfl * cs);
 }

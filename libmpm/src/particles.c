@@ -58,6 +58,8 @@ int mpm_particles_add_with_volume(mpmWorld *w, int material, int count, const fl
     if (st != MPM_OK) return st;
     if (count < 0) return mpm__fail(w, MPM_ERR_INVALID, "count must be >= 0 (got %d)", count);
     if (!mpm__finite(volume) || volume <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "volume must be finite and > 0");
+    if (!mpm__finite(volume * w->def.materials[material].density))
+        return mpm__fail(w, MPM_ERR_INVALID, "volume x density (the particle mass) overflows");
     if (count == 0) { mpm__ok(w); return 0; }
     if (!xy) return mpm__fail(w, MPM_ERR_NULL, "positions are NULL");
     if (count > w->p.capacity - w->p.count)

@@ -2,15 +2,21 @@
  * Method with Displacement Discontinuity and Two-Way Rigid Body Coupling"),
  * in its four stages:
  *
- *   1. mpm__stage_p2g          particles to grid: mass, momentum with the affine
- *                           matrix C and the MLS stress term (eq. 29)
- *   2. stage_grid_update    momentum to velocity, gravity, solid boundaries
- *   3. g2p                  grid to particles: velocity and C (APIC, eq. 8-10)
- *   4. particle_update      position, F (or J), plasticity, wall contact
+ *   1. p2g_team / p2g_batch      particles to grid: mass, momentum with the affine
+ *                                matrix C and the MLS stress term (eq. 29)
+ *   2. grid_update_team          momentum to velocity, gravity, solid boundaries
+ *   3. g2p_update_batch (first)  grid to particles: velocity and C (APIC, eq. 8-10)
+ *   4. g2p_update_batch (rest)   position, F (or J), plasticity, wall contact
  *
  * plus the substep controller mpm_world_step that picks each substep from the
  * CFL bound. Stages 3 and 4 run in one pass over the particles (each particle's
  * update needs only its own g2p result), which saves a sweep of memory.
+ *
+ * Threads: mpm_world_step opens one OpenMP parallel region for all its
+ * substeps; each stage is a worksharing loop inside it (the stage functions
+ * are "orphaned": called outside a parallel region they run on one thread).
+ * A substep costs four barriers: the controller, the scatter, the grid
+ * update and the particle pass.
  *
  * Quadratic B-splines; grid node (i, j) sits at the centre of cell (i, j). A
  * particle at x (metres) has base node floor(x/dx - 1) and the 3x3 nodes
@@ -18,6 +24,7 @@
  * fx = x/dx - 0.5 - base in [0.5, 1.5).
  */
 #include "internal.h"
+#include "linalg.h"
 
 #include <math.h>
 #include <omp.h>
@@ -27,27 +34,52 @@
 
 static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def.threads : omp_get_max_threads(); }
 
-#if defined(__SSE2__)
+#if defined(__AVX__)
+#include <immintrin.h>
+#define MPM_AVX 1
+#define MPM_SSE 1
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #define MPM_SSE 1
 #endif
 
-/* ---- step scratch: sparse blocks, the parallel sort -------------------------------
+/* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
  * The grid is row-major nx*ny nodes, seen as MPM_BLOCK x MPM_BLOCK blocks. After
  * each sort the blocks that hold particles ("occupied") and their 8 neighbours
  * ("active") are listed: a particle drifts at most 2 cells from its block before
  * the next sort and its stencil reaches 1 node further, so every node it can touch
- * lies in the 3x3 blocks around its own. Only active blocks are cleared, updated
+ * lies in the 3x3 blocks around its own. Only active blocks are merged, updated
  * and read; every other node stays zero (a block leaving the active set is zeroed
- * once), so the grid's cost follows the occupied blocks, not the domain. */
+ * once), so the grid's cost follows the occupied blocks, not the domain.
+ *
+ * Scatter without atomics: each occupied block owns a private tile of
+ * TILE x TILE nodes starting 4 nodes before the block (the block's particles'
+ * stencils reach at most 3 nodes before it and 10 after it while they have
+ * drifted up to 2 cells, and a cell of margin is left on each side). Blocks
+ * scatter into their own tiles in parallel; then each active block sums the
+ * tiles that cover it, in one fixed order (the 3x3 neighbours, row by row).
+ * Every node therefore sums its contributions in an order that does not depend
+ * on the threads: the step is bit-identical for any thread count. */
 #define NFLOAT 12
+#define TILE 16
+#define TILE_ORIGIN 4
+#define TILE_FLOATS (TILE * TILE * 4)
 struct mpmStepScratch {
     int nkeys;
-    int *occ;             /* occupied blocks by color: occ[occ_start[c] .. occ_start[c+1]) */
-    int occ_start[5];
+    int *occ;             /* occupied blocks, ascending */
+    int nocc;
+    int *tile_of;         /* per block: its tile in tiles (the index in occ), or -1 */
+    float *tiles;         /* tile_cap tiles of TILE_FLOATS: {m, px, py, mu} per node */
+    int tile_cap;
+    int nomem;            /* a tile allocation failed: the step reports MPM_ERR_NOMEM */
     int *active;          /* active blocks, ascending */
     int nactive;
     uint8_t *flag;        /* per block: bit 0 = active */
+    int *sbase;           /* per particle: stencil base node, and its offsets (grid */
+    float *sfx, *sfy;     /* units), from this substep's P2G, reused by its G2P */
+    float *gvx, *gvy;     /* grid velocity after the grid update, nx*ny each (valid in
+                           * active blocks): separate arrays so g2p can gather them
+                           * across a batch of particles */
     int *hist;            /* hist_threads * nkeys: per-thread histograms of the sort */
     int hist_threads;
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
@@ -59,7 +91,8 @@ struct mpmStepScratch {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->active); free(s->flag); free(s->hist);
+    free(s->occ); free(s->tile_of); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
     free(s);
@@ -73,14 +106,28 @@ int mpm__step_alloc(mpmWorld *w) {
     size_t cap = (size_t)w->p.capacity;
     s->nkeys = w->nbands * w->nbx;
     s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
+    s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
+    /* Tiles for as many blocks as the particles can occupy (each occupied
+     * block holds at least one particle), so a running world's heap does not
+     * grow; capped at 16384 tiles (64 MiB, touched only as far as used),
+     * beyond which update_blocks grows the pool. */
+    s->tile_cap = s->nkeys < w->p.capacity ? s->nkeys : w->p.capacity;
+    if (s->tile_cap > 16384) s->tile_cap = 16384;
+    if (s->tile_cap < 1) s->tile_cap = 1;
+    s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
     s->active = malloc(sizeof(int) * (size_t)s->nkeys);
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
     s->hist_threads = 1;
+    s->sbase = malloc(sizeof(int) * cap);
+    s->sfx = malloc(sizeof(float) * cap);
+    s->sfy = malloc(sizeof(float) * cap);
+    s->gvx = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
+    s->gvy = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->occ && s->active && s->flag && s->hist && s->x && s->y && s->mat;
+    int ok = s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -96,17 +143,20 @@ static void zero_block(mpmWorld *w, int k) {
     for (int y = y0; y < y1; y++) memset(w->grid + (size_t)y * w->nx + x0, 0, sizeof(mpmGridNode) * (size_t)(x1 - x0));
 }
 
-/* Rebuild the occupied and active block lists from the sort's block offsets. */
+/* Rebuild the occupied and active block lists from the sort's block offsets,
+ * and give every occupied block a tile. */
 static void update_blocks(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     const int *start = w->block_count;
     int nk = s->nkeys, nbx = w->nbx, nby = w->nbands;
     for (int a = 0; a < s->nactive; a++) s->flag[s->active[a]] = 2; /* was active */
-    int ncol[4] = {0, 0, 0, 0};
+    s->nocc = 0;
     for (int k = 0; k < nk; k++) {
+        s->tile_of[k] = -1;
         if (start[k + 1] == start[k]) continue;
+        s->tile_of[k] = s->nocc;
+        s->occ[s->nocc++] = k;
         int bx = k % nbx, by = k / nbx;
-        ncol[(bx & 1) | ((by & 1) << 1)]++;
         for (int y = by - 1; y <= by + 1; y++)
             for (int x = bx - 1; x <= bx + 1; x++)
                 if (x >= 0 && y >= 0 && x < nbx && y < nby) s->flag[y * nbx + x] |= 1;
@@ -117,176 +167,364 @@ static void update_blocks(mpmWorld *w) {
         else if (s->flag[k] == 2) zero_block(w, k);
         s->flag[k] &= 1;
     }
-    s->occ_start[0] = 0;
-    for (int c = 0; c < 4; c++) s->occ_start[c + 1] = s->occ_start[c] + ncol[c];
-    int fill[4] = {s->occ_start[0], s->occ_start[1], s->occ_start[2], s->occ_start[3]};
-    for (int k = 0; k < nk; k++) {
-        if (start[k + 1] == start[k]) continue;
-        int bx = k % nbx, by = k / nbx;
-        s->occ[fill[(bx & 1) | ((by & 1) << 1)]++] = k;
+    if (s->nocc > s->tile_cap) {
+        int cap = s->nocc > 2 * s->tile_cap ? s->nocc : 2 * s->tile_cap;
+        float *t = realloc(s->tiles, sizeof(float) * TILE_FLOATS * (size_t)cap);
+        if (t) {
+            s->tiles = t;
+            s->tile_cap = cap;
+        } else {
+            s->nomem = 1;
+        }
     }
 }
 
 /* ---- particle order ------------------------------------------------------------
  * Particles are kept in a stable counting sort by 8x8-cell block, row of blocks
- * major. Two blocks of the same color (block x and y parity) are two blocks
- * apart, and never scatter to the same grid node while particles have drifted
- * less than 3 cells since the sort, so stage_p2g scatters the four colors one
- * after the other, each color's blocks in parallel: no atomics, and every node
- * sums its contributions in one fixed order, so the result is bit-identical for
- * any thread count. The sort itself runs in parallel: per-thread histograms of
- * contiguous particle ranges, merged in thread order, give exactly the serial
- * stable order for any thread count. */
+ * major, so each block's particles are one contiguous range. The sort runs on
+ * the whole team: per-thread histograms of contiguous particle ranges, merged
+ * in thread order, give exactly the serial stable order for any thread count. */
 
 static inline int particle_key(const mpmWorld *w, double x, double y) {
     int cx = (int)(x * (double)w->inv_dx), cy = (int)(y * (double)w->inv_dx);
     return (cy / MPM_BLOCK) * w->nbx + cx / MPM_BLOCK;
 }
 
-void mpm__sort_particles(mpmWorld *w) {
+/* Make room for the per-thread sort histograms of a team of nt threads;
+ * returns the team size that fits. */
+static int sort_reserve(mpmWorld *w, int nt) {
+    mpmStepScratch *s = w->ss;
+    if (nt > s->hist_threads) {
+        int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
+        if (!h) return s->hist_threads;
+        s->hist = h;
+        s->hist_threads = nt;
+    }
+    return nt;
+}
+
+/* The sort, called by every thread of the team (or outside a parallel region). */
+static void sort_team(mpmWorld *w) {
     mpmParticles *p = &w->p;
     mpmStepScratch *s = w->ss;
     int n = p->count, nkeys = s->nkeys;
-    int nt = n < 8192 ? 1 : world_threads(w);
-    if (nt > s->hist_threads) {
-        int *h = realloc(s->hist, sizeof(int) * (size_t)nkeys * (size_t)nt);
-        if (h) {
-            s->hist = h;
-            s->hist_threads = nt;
-        } else {
-            nt = s->hist_threads;
-        }
-    }
     int *start = w->block_count;
-    float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
-#pragma omp parallel num_threads(nt)
-    {
-        int T = omp_get_num_threads(), t = omp_get_thread_num();
-        int lo = (int)((long long)n * t / T), hi = (int)((long long)n * (t + 1) / T);
-        int *h = s->hist + (size_t)t * nkeys;
-        memset(h, 0, sizeof(int) * (size_t)nkeys);
-        for (int i = lo; i < hi; i++) {
-            int k = particle_key(w, p->x[i], p->y[i]);
-            w->key[i] = k;
-            h[k]++;
-        }
+    int T = omp_get_num_threads(), t = omp_get_thread_num();
+    int lo = (int)((long long)n * t / T), hi = (int)((long long)n * (t + 1) / T);
+    int *h = s->hist + (size_t)t * nkeys;
+    memset(h, 0, sizeof(int) * (size_t)nkeys);
+    for (int i = lo; i < hi; i++) {
+        int k = particle_key(w, p->x[i], p->y[i]);
+        w->key[i] = k;
+        h[k]++;
+    }
 #pragma omp barrier
 #pragma omp single
-        {
-            int run = 0;
-            for (int k = 0; k < nkeys; k++) {
-                start[k] = run;
-                for (int u = 0; u < T; u++) {
-                    int *c = s->hist + (size_t)u * nkeys + k;
-                    int v = *c;
-                    *c = run;
-                    run += v;
-                }
+    {
+        int run = 0;
+        for (int k = 0; k < nkeys; k++) {
+            start[k] = run;
+            for (int u = 0; u < T; u++) {
+                int *c = s->hist + (size_t)u * nkeys + k;
+                int v = *c;
+                *c = run;
+                run += v;
             }
-            start[nkeys] = run;
         }
-        for (int i = lo; i < hi; i++) w->perm[h[w->key[i]]++] = i; /* perm[new] = old, stable */
+        start[nkeys] = run;
+    }
+    for (int i = lo; i < hi; i++) w->perm[h[w->key[i]]++] = i; /* perm[new] = old, stable */
 #pragma omp barrier
+    float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
 #pragma omp for schedule(static)
-        for (int i = 0; i < n; i++) {
-            int o = w->perm[i];
-            s->x[i] = p->x[o];
-            s->y[i] = p->y[o];
-            for (int k = 0; k < NFLOAT; k++) s->f[k][i] = src[k][o];
-            s->mat[i] = p->mat[o];
+    for (int i = 0; i < n; i++) {
+        int o = w->perm[i];
+        s->x[i] = p->x[o];
+        s->y[i] = p->y[o];
+        for (int k = 0; k < NFLOAT; k++) s->f[k][i] = src[k][o];
+        s->mat[i] = p->mat[o];
+    }
+    /* implicit barrier: swap the sorted copies in */
+#pragma omp single
+    {
+        double *d = p->x; p->x = s->x; s->x = d;
+        d = p->y; p->y = s->y; s->y = d;
+        uint8_t *m = p->mat; p->mat = s->mat; s->mat = m;
+        float **f[NFLOAT] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
+                             &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
+        for (int k = 0; k < NFLOAT; k++) {
+            float *tmp = *f[k];
+            *f[k] = s->f[k];
+            s->f[k] = tmp;
         }
+        update_blocks(w);
+        w->drift = 0.0f;
     }
-    /* swap the sorted copies in */
-    double *d = p->x; p->x = s->x; s->x = d;
-    d = p->y; p->y = s->y; s->y = d;
-    uint8_t *m = p->mat; p->mat = s->mat; s->mat = m;
-    float **f[NFLOAT] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
-                         &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
-    for (int k = 0; k < NFLOAT; k++) {
-        float *t = *f[k];
-        *f[k] = s->f[k];
-        s->f[k] = t;
+}
+
+void mpm__sort_particles(mpmWorld *w) {
+    int nt = sort_reserve(w, w->p.count < 8192 ? 1 : world_threads(w));
+#pragma omp parallel num_threads(nt)
+    sort_team(w);
+}
+
+/* ---- batches ------------------------------------------------------------------
+ * Both particle passes work on batches of MPM_BATCH consecutive particles: the
+ * per-particle arithmetic (stencil, weights, stress, affine terms, the J and
+ * position updates) runs across the batch in `omp simd` loops, so it vectorises
+ * over particles, while the scatter to the 3x3 nodes stays one particle at a
+ * time (neighbouring particles share nodes). Every lane does exactly the
+ * arithmetic of the one-particle code (no FMA contraction under -std=c99), so
+ * the results do not depend on the batching or on the vector width. */
+
+
+typedef struct Batch {
+    int base[MPM_BATCH];                    /* index of the stencil's base node */
+    int tbase[MPM_BATCH];                   /* the same node in the block's tile (P2G) */
+    float fx[MPM_BATCH], fy[MPM_BATCH];     /* offsets from the base node, grid units */
+    float wx[3][MPM_BATCH], wy[3][MPM_BATCH];
+    uint8_t mat[MPM_BATCH];
+} Batch;
+
+/* Per-material constants the vector loops look up by material id. */
+typedef struct MatTable {
+    float density[MPM_MAX_MATERIALS], mu[MPM_MAX_MATERIALS], bulk[MPM_MAX_MATERIALS];
+    int inviscid_fluid[MPM_MAX_MATERIALS]; /* stress = mpm__fluid_tau: no F, no SVD */
+    int fluid[MPM_MAX_MATERIALS];          /* J-only particle update */
+    int solid_model[MPM_MAX_MATERIALS];    /* elastic, snow or sand: mpm__stress_batch */
+    int plastic[MPM_MAX_MATERIALS];        /* snow or sand: mpm__plasticity_batch */
+} MatTable;
+
+static void mat_table(const mpmWorld *w, MatTable *t) {
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
+        const mpmMaterialDef *md = &w->def.materials[m];
+        t->density[m] = md->density;
+        t->mu[m] = md->wall_friction;
+        t->bulk[m] = w->cache[m].lambda;
+        t->fluid[m] = md->model == MPM_MODEL_FLUID;
+        t->inviscid_fluid[m] = md->model == MPM_MODEL_FLUID && md->viscosity == 0.0f;
+        t->plastic[m] = md->model == MPM_MODEL_SNOW || md->model == MPM_MODEL_SAND;
+        t->solid_model[m] = md->model == MPM_MODEL_ELASTIC || t->plastic[m];
     }
-    update_blocks(w);
-    w->drift = 0.0f;
+}
+
+/* Quadratic B-spline weights as mpm__weights, one lane of a batch. */
+#define BATCH_WEIGHTS(W, l, f)                        \
+    do {                                              \
+        float a_ = 1.5f - (f), c_ = (f) - 0.5f;       \
+        float w0_ = 0.5f * a_ * a_, w2_ = 0.5f * c_ * c_; \
+        (W)[0][l] = w0_;                              \
+        (W)[1][l] = 1.0f - w0_ - w2_;                 \
+        (W)[2][l] = w2_;                              \
+    } while (0)
+
+/* The stencils of particles i0 .. i0+n-1 (mpm__stencil, across the batch),
+ * kept for this substep's g2p (the particles do not move in between), and
+ * their base nodes in the tile whose first node is (ox, oy). */
+static void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batch *b) {
+    const double *X = w->p.x + i0, *Y = w->p.y + i0;
+    const uint8_t *M = w->p.mat + i0;
+    int *sbase = w->ss->sbase + i0;
+    float *sfx = w->ss->sfx + i0, *sfy = w->ss->sfy + i0;
+    const double inv_dx = (double)w->inv_dx;
+    const int nx = w->nx;
+#pragma omp simd
+    for (int l = 0; l < n; l++) {
+        double gx = X[l] * inv_dx, gy = Y[l] * inv_dx;
+        int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
+        float fx = (float)(gx - 0.5 - bx), fy = (float)(gy - 0.5 - by);
+        BATCH_WEIGHTS(b->wx, l, fx);
+        BATCH_WEIGHTS(b->wy, l, fy);
+        b->fx[l] = sfx[l] = fx;
+        b->fy[l] = sfy[l] = fy;
+        b->base[l] = sbase[l] = by * nx + bx;
+        /* The drift bound keeps the stencil inside the tile (see TILE); the
+         * clamp only makes that memory-safe by construction. */
+        int tx = bx - ox, ty = by - oy;
+        tx = tx < 0 ? 0 : tx > TILE - 3 ? TILE - 3 : tx;
+        ty = ty < 0 ? 0 : ty > TILE - 3 ? TILE - 3 : ty;
+        b->tbase[l] = ty * TILE + tx;
+        b->mat[l] = M[l];
+    }
+}
+
+/* The stencils batch_stencil kept in this substep's P2G. */
+static void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
+    const uint8_t *M = w->p.mat + i0;
+    const int *sbase = w->ss->sbase + i0;
+    const float *sfx = w->ss->sfx + i0, *sfy = w->ss->sfy + i0;
+#pragma omp simd
+    for (int l = 0; l < n; l++) {
+        float fx = sfx[l], fy = sfy[l];
+        BATCH_WEIGHTS(b->wx, l, fx);
+        BATCH_WEIGHTS(b->wy, l, fy);
+        b->fx[l] = fx;
+        b->fy[l] = fy;
+        b->base[l] = sbase[l];
+        b->mat[l] = M[l];
+    }
 }
 
 /* ---- 1. particles to grid ------------------------------------------------------ */
 
-static void p2g_particle(mpmWorld *w, int i, float dt) {
+/* Scatter particles i0 .. i0+n-1 (a batch of one block) into the block's
+ * tile, whose first node is (ox, oy). */
+static void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, float *tile, int ox, int oy) {
     const mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
-    mpmStencil st;
-    mpm__stencil(p->x[i], p->y[i], inv_dx, &st);
-    const int bx = st.bx, by = st.by;
-    const float fx = st.fx, fy = st.fy, *wx = st.wx, *wy = st.wy;
-    int id = p->mat[i];
-    const mpmMaterialDef *md = &w->def.materials[id];
-    float mass = p->vol[i] * md->density;
-    float tau[4];
-    if (md->model == MPM_MODEL_FLUID && md->viscosity == 0.0f) {
-        /* inviscid fluid, as in mpm__stress (mpm__fluid_tau): no F, no SVD */
-        float J = p->j[i];
-        tau[0] = tau[3] = mpm__fluid_tau(w->cache[id].lambda, J);
-        tau[1] = tau[2] = 0.0f;
-    } else {
-        mpm__stress(w, i, tau);
+    Batch b;
+    batch_stencil(w, i0, n, ox, oy, &b);
+    float mass[MPM_BATCH], mvx[MPM_BATCH], mvy[MPM_BATCH], mmu[MPM_BATCH], s[MPM_BATCH];
+    float tau[4][MPM_BATCH], a[4][MPM_BATCH];
+    const float *vol = p->vol + i0, *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
+    int other = 0;
+#pragma omp simd reduction(+ : other)
+    for (int l = 0; l < n; l++) {
+        int m = b.mat[l];
+        mass[l] = vol[l] * t->density[m];
+        mvx[l] = mass[l] * VX[l];
+        mvy[l] = mass[l] * VY[l];
+        mmu[l] = mass[l] * t->mu[m];
+        /* inviscid fluid: tau = mpm__fluid_tau (J only); other models below */
+        tau[0][l] = tau[3][l] = mpm__fluid_tau(t->bulk[m], J[l]);
+        tau[1][l] = tau[2][l] = 0.0f;
+        other += !t->inviscid_fluid[m];
+        s[l] = -dt * vol[l] * 4.0f * inv_dx * inv_dx;
+    }
+    if (other) {
+        int same = 1;
+        for (int l = 1; l < n; l++) same &= b.mat[l] == b.mat[0];
+        if (same && t->solid_model[b.mat[0]]) {
+            mpm__stress_batch(w, b.mat[0], i0, n, tau); /* one material: across the batch */
+        } else {
+            for (int l = 0; l < n; l++) {
+                if (t->inviscid_fluid[b.mat[l]]) continue;
+                float tl[4];
+                mpm__stress(w, i0 + l, tl);
+                for (int k = 0; k < 4; k++) tau[k][l] = tl[k];
+            }
+        }
     }
     /* MLS-MPM fuses the stress divergence into the affine momentum (Hu et al.
      * 2018, eq. 29): A = -dt V0 M^-1 tau + m C, with M^-1 = 4/dx^2 for quadratic
      * B-splines, so node momentum gains w (m v + A (x_i - x_p)). */
-    float s = -dt * p->vol[i] * 4.0f * inv_dx * inv_dx;
-    float a00 = s * tau[0] + mass * p->c00[i], a01 = s * tau[1] + mass * p->c01[i];
-    float a10 = s * tau[2] + mass * p->c10[i], a11 = s * tau[3] + mass * p->c11[i];
-    float mvx = mass * p->vx[i], mvy = mass * p->vy[i];
-    float mmu = mass * md->wall_friction;
+    const float *c00 = p->c00 + i0, *c01 = p->c01 + i0, *c10 = p->c10 + i0, *c11 = p->c11 + i0;
+#pragma omp simd
+    for (int l = 0; l < n; l++) {
+        a[0][l] = s[l] * tau[0][l] + mass[l] * c00[l];
+        a[1][l] = s[l] * tau[1][l] + mass[l] * c01[l];
+        a[2][l] = s[l] * tau[2][l] + mass[l] * c10[l];
+        a[3][l] = s[l] * tau[3][l] + mass[l] * c11[l];
+    }
+    const int nx = TILE; /* row stride of the tile */
+    for (int l = 0; l < n; l++) {
+        const float fx = b.fx[l], fy = b.fy[l];
+        float *base = tile + 4 * (size_t)b.tbase[l];
 #ifdef MPM_SSE
-    /* one node = {m, px, py, mu}: node += w (Q + dxp Dx + dy Dy), 4 lanes at once */
-    const __m128 Q = _mm_setr_ps(mass, mvx, mvy, mmu), Dx = _mm_setr_ps(0.0f, a00, a10, 0.0f),
-                 Dy = _mm_setr_ps(0.0f, a01, a11, 0.0f);
-    __m128 E[3];
-    for (int a = 0; a < 3; a++) E[a] = _mm_add_ps(Q, _mm_mul_ps(_mm_set1_ps(((float)a - fx) * dx), Dx));
-    for (int b = 0; b < 3; b++) {
-        __m128 dy = _mm_set1_ps(((float)b - fy) * dx);
-        float *row = (float *)(w->grid + (size_t)(by + b) * w->nx + bx);
-        for (int a = 0; a < 3; a++) {
-            __m128 c = _mm_mul_ps(_mm_set1_ps(wx[a] * wy[b]), _mm_add_ps(E[a], _mm_mul_ps(dy, Dy)));
-            _mm_storeu_ps(row + 4 * a, _mm_add_ps(_mm_loadu_ps(row + 4 * a), c));
+        /* one node = {m, px, py, mu}: node += w (Q + dxp Dx + dy Dy), 4 lanes at once */
+        const __m128 Q = _mm_setr_ps(mass[l], mvx[l], mvy[l], mmu[l]), Dx = _mm_setr_ps(0.0f, a[0][l], a[2][l], 0.0f),
+                     Dy = _mm_setr_ps(0.0f, a[1][l], a[3][l], 0.0f);
+        __m128 E[3];
+        for (int q = 0; q < 3; q++) E[q] = _mm_add_ps(Q, _mm_mul_ps(_mm_set1_ps(((float)q - fx) * dx), Dx));
+#ifdef MPM_AVX
+        /* nodes 0 and 1 of a row as one 8-lane vector, node 2 as 4 lanes */
+        const __m256 E01 = _mm256_insertf128_ps(_mm256_castps128_ps256(E[0]), E[1], 1);
+        for (int r = 0; r < 3; r++) {
+            __m128 dy = _mm_mul_ps(_mm_set1_ps(((float)r - fy) * dx), Dy);
+            float *row = base + 4 * (size_t)r * nx;
+            __m256 w01 = _mm256_insertf128_ps(_mm256_set1_ps(b.wx[0][l] * b.wy[r][l]), _mm_set1_ps(b.wx[1][l] * b.wy[r][l]), 1);
+            __m256 c01 = _mm256_mul_ps(w01, _mm256_add_ps(E01, _mm256_insertf128_ps(_mm256_castps128_ps256(dy), dy, 1)));
+            __m128 c2 = _mm_mul_ps(_mm_set1_ps(b.wx[2][l] * b.wy[r][l]), _mm_add_ps(E[2], dy));
+            _mm256_storeu_ps(row, _mm256_add_ps(_mm256_loadu_ps(row), c01));
+            _mm_storeu_ps(row + 8, _mm_add_ps(_mm_loadu_ps(row + 8), c2));
         }
-    }
 #else
-    for (int b = 0; b < 3; b++) {
-        float dy = ((float)b - fy) * dx;
-        mpmGridNode *row = w->grid + (size_t)(by + b) * w->nx + bx;
-        for (int a = 0; a < 3; a++) {
-            float dxp = ((float)a - fx) * dx;
-            float wt = wx[a] * wy[b];
-            row[a].m += wt * mass;
-            row[a].px += wt * (mvx + a00 * dxp + a01 * dy);
-            row[a].py += wt * (mvy + a10 * dxp + a11 * dy);
-            row[a].mu += wt * mmu;
+        for (int r = 0; r < 3; r++) {
+            __m128 dy = _mm_set1_ps(((float)r - fy) * dx);
+            float *row = base + 4 * (size_t)r * nx;
+            for (int q = 0; q < 3; q++) {
+                __m128 c = _mm_mul_ps(_mm_set1_ps(b.wx[q][l] * b.wy[r][l]), _mm_add_ps(E[q], _mm_mul_ps(dy, Dy)));
+                _mm_storeu_ps(row + 4 * q, _mm_add_ps(_mm_loadu_ps(row + 4 * q), c));
+            }
         }
-    }
 #endif
+#else
+        for (int r = 0; r < 3; r++) {
+            float dy = ((float)r - fy) * dx;
+            float *row = base + 4 * (size_t)r * nx;
+            for (int q = 0; q < 3; q++) {
+                float dxp = ((float)q - fx) * dx;
+                float wt = b.wx[q][l] * b.wy[r][l];
+                row[4 * q + 0] += wt * (mass[l] + dxp * 0.0f + dy * 0.0f);
+                row[4 * q + 1] += wt * ((mvx[l] + dxp * a[0][l]) + dy * a[1][l]);
+                row[4 * q + 2] += wt * ((mvy[l] + dxp * a[2][l]) + dy * a[3][l]);
+                row[4 * q + 3] += wt * (mmu[l] + dxp * 0.0f + dy * 0.0f);
+            }
+        }
+#endif
+    }
 }
 
-void mpm__stage_p2g(mpmWorld *w, float dt) {
-    if (w->drift > 2.0f) mpm__sort_particles(w);
-    mpmStepScratch *s = w->ss;
-    int nt = world_threads(w);
-    if (w->p.count < 2048) nt = 1;
-#pragma omp parallel num_threads(nt)
-    {
-#pragma omp for schedule(static)
-        for (int a = 0; a < s->nactive; a++) zero_block(w, s->active[a]);
-        for (int color = 0; color < 4; color++) {
+/* Stage 1a: every occupied block scatters its particles into its own tile. */
+static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
+    const mpmStepScratch *s = w->ss;
 #pragma omp for schedule(dynamic, 1)
-            for (int o = s->occ_start[color]; o < s->occ_start[color + 1]; o++) {
-                int k = s->occ[o];
-                for (int i = w->block_count[k]; i < w->block_count[k + 1]; i++) p2g_particle(w, i, dt);
+    for (int o = 0; o < s->nocc; o++) {
+        int k = s->occ[o];
+        int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
+        float *tile = s->tiles + (size_t)o * TILE_FLOATS;
+        memset(tile, 0, sizeof(float) * TILE_FLOATS);
+        for (int i = w->block_count[k]; i < w->block_count[k + 1]; i += MPM_BATCH) {
+            int n = w->block_count[k + 1] - i;
+            p2g_batch(w, t, i, n < MPM_BATCH ? n : MPM_BATCH, dt, tile, ox, oy);
+        }
+    }
+}
+
+/* Stage 1b for active block k: its nodes = the sum of the tiles that cover it,
+ * in a fixed order (neighbour blocks row by row). */
+static void p2g_merge_block(mpmWorld *w, int k) {
+    const mpmStepScratch *s = w->ss;
+    int bx = k % w->nbx, by = k / w->nbx;
+    int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
+    int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
+    zero_block(w, k);
+    for (int ny = by - 1; ny <= by + 1; ny++) {
+        for (int nx = bx - 1; nx <= bx + 1; nx++) {
+            if (nx < 0 || ny < 0 || nx >= w->nbx || ny >= w->nbands) continue;
+            int o = s->tile_of[ny * w->nbx + nx];
+            if (o < 0) continue;
+            const float *tile = s->tiles + (size_t)o * TILE_FLOATS;
+            int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
+            int xa = x0 > ox ? x0 : ox, xb = x1 < ox + TILE ? x1 : ox + TILE;
+            int ya = y0 > oy ? y0 : oy, yb = y1 < oy + TILE ? y1 : oy + TILE;
+            for (int y = ya; y < yb; y++) {
+                float *g = (float *)(w->grid + (size_t)y * w->nx + xa);
+                const float *tr = tile + 4 * ((size_t)(y - oy) * TILE + (size_t)(xa - ox));
+                for (int j = 0; j < 4 * (xb - xa); j++) g[j] += tr[j];
             }
         }
     }
+}
+
+/* Stage 1 on the team: sort if the particles drifted, scatter, merge. The
+ * merge loop ends without a barrier: stage 2 splits the same active-block list
+ * with the same static schedule, so each thread updates only the blocks it
+ * merged itself. */
+static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
+    if (sort_now) sort_team(w);
+    if (w->ss->nomem) return;
+    p2g_scatter(w, t, dt);
+#pragma omp for schedule(static) nowait
+    for (int a = 0; a < w->ss->nactive; a++) p2g_merge_block(w, w->ss->active[a]);
+}
+
+void mpm__stage_p2g(mpmWorld *w, float dt) {
+    MatTable t;
+    mat_table(w, &t);
+    int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w)), sort_now = w->drift > 2.0f;
+#pragma omp parallel num_threads(nt)
+    p2g_team(w, &t, dt, sort_now);
 }
 
 /* ---- 2. grid update ---------------------------------------------------------------- */
@@ -313,94 +551,42 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
     }
 }
 
-static int stage_grid_update(mpmWorld *w, float dt) {
+/* Stage 2 on the team (schedule: see p2g_team). Returns this thread's count
+ * of nodes whose velocity is not finite. */
+static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     const mpmStepScratch *s = w->ss;
-    int bad = 0, nt = world_threads(w);
-    if (w->p.count < 2048) nt = 1;
-#pragma omp parallel for num_threads(nt) reduction(+ : bad) schedule(static)
+    int bad = 0;
+#pragma omp for schedule(static) nowait
     for (int q = 0; q < s->nactive; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
         int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
         int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
         for (int y = y0; y < y1; y++) {
-            mpmGridNode *row = w->grid + (size_t)y * w->nx;
+            const mpmGridNode *row = w->grid + (size_t)y * w->nx;
             for (int x = x0; x < x1; x++) {
-                mpmGridNode *g = row + x;
-                if (g->m <= 0.0f) continue;
-                float vx = g->px / g->m + gx, vy = g->py / g->m + gy;
+                const mpmGridNode *g = row + x;
                 size_t id = (size_t)y * w->nx + x;
+                if (g->m <= 0.0f) {
+                    s->gvx[id] = s->gvy[id] = 0.0f;
+                    continue;
+                }
+                float vx = g->px / g->m + gx, vy = g->py / g->m + gy;
                 if (w->solid[id] || w->normal[2 * id] != 0.0f || w->normal[2 * id + 1] != 0.0f)
                     boundary(w, w->normal[2 * id], w->normal[2 * id + 1], w->def.friction + g->mu / g->m, &vx, &vy);
                 bad += !(mpm__finite(vx) && mpm__finite(vy));
-                g->px = vx;
-                g->py = vy;
+                s->gvx[id] = vx;
+                s->gvy[id] = vy;
             }
         }
     }
     return bad;
 }
 
-/* ---- 3. grid to particles ------------------------------------------------------- */
+/* ---- 3. grid to particles and 4. particle update ---------------------------------
+ * One pass over the particles (each particle's update needs only its own g2p
+ * result): g2p_update_batch below, after the helpers of stage 4. */
 
-static void g2p(const mpmWorld *w, int i, float v[2], float C[4]) {
-    const mpmParticles *p = &w->p;
-    const float dx = w->dx, inv_dx = w->inv_dx;
-    mpmStencil st;
-    mpm__stencil(p->x[i], p->y[i], inv_dx, &st);
-    const int bx = st.bx, by = st.by;
-    const float fx = st.fx, fy = st.fy, *wx = st.wx, *wy = st.wy;
-    float vx, vy, b00, b01, b10, b11;
-#ifdef MPM_SSE
-    /* lanes {m, vx, vy, mu}: sum w u, w u dxp and w u dy over the 3x3 nodes */
-    __m128 sv = _mm_setzero_ps(), sx = _mm_setzero_ps(), sy = _mm_setzero_ps();
-    __m128 dxv[3];
-    for (int a = 0; a < 3; a++) dxv[a] = _mm_set1_ps(((float)a - fx) * dx);
-    for (int b = 0; b < 3; b++) {
-        __m128 dy = _mm_set1_ps(((float)b - fy) * dx);
-        const float *row = (const float *)(w->grid + (size_t)(by + b) * w->nx + bx);
-        for (int a = 0; a < 3; a++) {
-            __m128 u = _mm_mul_ps(_mm_set1_ps(wx[a] * wy[b]), _mm_loadu_ps(row + 4 * a));
-            sv = _mm_add_ps(sv, u);
-            sx = _mm_add_ps(sx, _mm_mul_ps(u, dxv[a]));
-            sy = _mm_add_ps(sy, _mm_mul_ps(u, dy));
-        }
-    }
-    float lv[4], lx[4], ly[4];
-    _mm_storeu_ps(lv, sv);
-    _mm_storeu_ps(lx, sx);
-    _mm_storeu_ps(ly, sy);
-    vx = lv[1]; vy = lv[2];
-    b00 = lx[1]; b01 = ly[1];
-    b10 = lx[2]; b11 = ly[2];
-#else
-    vx = vy = b00 = b01 = b10 = b11 = 0.0f;
-    for (int b = 0; b < 3; b++) {
-        float dy = ((float)b - fy) * dx;
-        const mpmGridNode *row = w->grid + (size_t)(by + b) * w->nx + bx;
-        for (int a = 0; a < 3; a++) {
-            float dxp = ((float)a - fx) * dx;
-            float wt = wx[a] * wy[b];
-            float ux = wt * row[a].px, uy = wt * row[a].py;
-            vx += ux;
-            vy += uy;
-            b00 += ux * dxp; b01 += ux * dy;
-            b10 += uy * dxp; b11 += uy * dy;
-        }
-    }
-#endif
-    /* APIC: C = B D^-1 with D^-1 = 4/dx^2 (Jiang et al. 2015, eq. 10). */
-    float k = 4.0f * inv_dx * inv_dx;
-    v[0] = vx; v[1] = vy;
-    C[0] = k * b00; C[1] = k * b01; C[2] = k * b10; C[3] = k * b11;
-}
-
-/* ---- 4. particle update ---------------------------------------------------------- */
-
-/* Move particle i by dt v, never into a solid cell: a blocked axis is dropped
- * (the particle slides along the wall) and its velocity component zeroed. The
- * corner test stops a diagonal step between two solid cells. Since the CFL
- * bound keeps a step below one cell, nothing tunnels through a one-cell wall. */
 /* A position is blocked if it, or its float rounding (what the API reports),
  * lies in a solid cell: a particle just below a wall must not be reported
  * on it. */
@@ -408,20 +594,15 @@ static int blocked(const mpmWorld *w, double x, double y) {
     return mpm__cell_solid(w, x, y) || mpm__cell_solid(w, (float)x, (float)y);
 }
 
-static inline int cell_of(const mpmWorld *w, double x) { return (int)(x * (double)w->inv_dx); }
-
+/* Move particle i, which leaves its cell, by dt v, never into a solid cell: a
+ * blocked axis is dropped (the particle slides along the wall) and its velocity
+ * component zeroed. The corner test stops a diagonal step between two solid
+ * cells. Since the CFL bound keeps a step below one cell, nothing tunnels
+ * through a one-cell wall. */
 static void advect(mpmWorld *w, int i, float dt, float v[2]) {
     mpmParticles *p = &w->p;
     double x = p->x[i], y = p->y[i];
     double nx = x + (double)dt * v[0], ny = y + (double)dt * v[1];
-    /* Fast path: a particle that stays in its cell (in double and in its float
-     * rounding) cannot become blocked, since its current cell is free. */
-    if (cell_of(w, nx) == cell_of(w, x) && cell_of(w, ny) == cell_of(w, y) &&
-        cell_of(w, (float)nx) == cell_of(w, (float)x) && cell_of(w, (float)ny) == cell_of(w, (float)y)) {
-        p->x[i] = nx;
-        p->y[i] = ny;
-        return;
-    }
     if (!blocked(w, nx, ny) && !(blocked(w, nx, y) && blocked(w, x, ny))) {
         p->x[i] = nx;
         p->y[i] = ny;
@@ -438,27 +619,26 @@ static void advect(mpmWorld *w, int i, float dt, float v[2]) {
     }
 }
 
-/* Returns 1 if the new F or J was not finite (then the old one is kept). */
-static int particle_update(mpmWorld *w, int i, int model, float dt, float v[2], const float C[4]) {
-    mpmParticles *p = &w->p;
-    advect(w, i, dt, v);
-    p->vx[i] = v[0]; p->vy[i] = v[1];
-    p->c00[i] = C[0]; p->c01[i] = C[1]; p->c10[i] = C[2]; p->c11[i] = C[3];
-    if (model == MPM_MODEL_FLUID) {
-        /* dJ/dt = J div v, with div v = tr C: a fluid needs no F. */
-        float J = p->j[i] * (1.0f + dt * (C[0] + C[3]));
-        if (!(mpm__finite(J) && J > 0.0f)) return 1;
-        p->j[i] = J;
-        return 0;
+/* Stage 4's F update for particles i0 .. i0+n-1 (elastic or plastic models),
+ * with their C in c00 .. c11: F^{n+1} = (I + dt C) F^n (Hu et al. 2018, eq. 17
+ * with grad v = C). A non-finite result keeps the old F and clears on[l] (no
+ * plasticity then). Returns the count of such particles. */
+static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c01, const float *c10, const float *c11,
+                    float dt, int *on) {
+    float *restrict f00 = w->p.f00 + i0, *restrict f01 = w->p.f01 + i0, *restrict f10 = w->p.f10 + i0,
+                   *restrict f11 = w->p.f11 + i0;
+    int bad = 0;
+    for (int l = 0; l < n; l++) {
+        float a00 = 1.0f + dt * c00[l], a01 = dt * c01[l], a10 = dt * c10[l], a11 = 1.0f + dt * c11[l];
+        float g00 = a00 * f00[l] + a01 * f10[l], g01 = a00 * f01[l] + a01 * f11[l];
+        float g10 = a10 * f00[l] + a11 * f10[l], g11 = a10 * f01[l] + a11 * f11[l];
+        int ok = mpm__finite(g00) & mpm__finite(g01) & mpm__finite(g10) & mpm__finite(g11);
+        f00[l] = ok ? g00 : f00[l]; f01[l] = ok ? g01 : f01[l];
+        f10[l] = ok ? g10 : f10[l]; f11[l] = ok ? g11 : f11[l];
+        on[l] = ok;
+        bad += !ok;
     }
-    /* F^{n+1} = (I + dt C) F^n (Hu et al. 2018, eq. 17 with grad v = C). */
-    float a00 = 1.0f + dt * C[0], a01 = dt * C[1], a10 = dt * C[2], a11 = 1.0f + dt * C[3];
-    float f00 = a00 * p->f00[i] + a01 * p->f10[i], f01 = a00 * p->f01[i] + a01 * p->f11[i];
-    float f10 = a10 * p->f00[i] + a11 * p->f10[i], f11 = a10 * p->f01[i] + a11 * p->f11[i];
-    if (!(mpm__finite(f00) && mpm__finite(f01) && mpm__finite(f10) && mpm__finite(f11))) return 1;
-    p->f00[i] = f00; p->f01[i] = f01; p->f10[i] = f10; p->f11[i] = f11;
-    if (model == MPM_MODEL_SNOW || model == MPM_MODEL_SAND) mpm__plasticity(w, i);
-    return 0;
+    return bad;
 }
 
 /* Largest particle speed and wave speed. The wave speed of a particle depends
@@ -503,32 +683,137 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
     *cmax = c;
 }
 
-/* Stages 3 and 4 over every particle. Returns the count of particles whose
- * deformation would have become non-finite; *vmax and *cmax get the largest
- * speed and wave speed for the next substep's CFL bound. */
-static int stage_g2p_update(mpmWorld *w, float dt, float *vmax, float *cmax) {
-    int bad = 0, n = w->p.count, nt = world_threads(w);
-    if (n < 2048) nt = 1;
-    uint8_t model[MPM_MAX_MATERIALS];
-    for (int m = 0; m < MPM_MAX_MATERIALS; m++) model[m] = (uint8_t)w->def.materials[m].model;
-    Extremes all;
-    extremes_init(&all);
-#pragma omp parallel num_threads(nt) reduction(+ : bad)
-    {
-        Extremes e;
-        extremes_init(&e);
-#pragma omp for schedule(dynamic, 512) nowait
-        for (int i = 0; i < n; i++) {
-            float v[2], C[4];
-            int m = w->p.mat[i];
-            g2p(w, i, v, C);
-            bad += particle_update(w, i, model[m], dt, v, C);
-            extremes_add(&e, m, v[0] * v[0] + v[1] * v[1], w->p.j[i]);
+/* Stages 3 and 4 for particles i0 .. i0+n-1: g2p, the J and position
+ * updates and the stores across the batch, then per particle only what needs
+ * it (a particle that leaves its cell: the wall test; elastic and plastic
+ * models: F and plasticity). Returns the count of particles whose F/J would be
+ * non-finite (their F/J is kept). */
+static int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, Extremes *e) {
+    mpmParticles *p = &w->p;
+    const float dx = w->dx, inv_dx = w->inv_dx;
+    const int nx = w->nx;
+    Batch b;
+    batch_stencil_kept(w, i0, n, &b);
+    const float *gvx = w->ss->gvx, *gvy = w->ss->gvy;
+    float V[2][MPM_BATCH], C[4][MPM_BATCH];
+    int fix[MPM_BATCH]; /* 1: leaves its cell, 2: not a fluid (bits) */
+    /* g2p: v = sum w v_i, C = 4/dx^2 sum w v_i (x_i - x_p)^T (APIC, Jiang et al.
+     * 2015, eq. 10), summed node by node in one fixed order */
+    const float k = 4.0f * inv_dx * inv_dx;
+    double *X = p->x + i0, *Y = p->y + i0;
+    float *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
+    float *C00 = p->c00 + i0, *C01 = p->c01 + i0, *C10 = p->c10 + i0, *C11 = p->c11 + i0;
+    const double ddt = (double)dt, dinv = (double)inv_dx;
+    int bad = 0, nfix = 0;
+#pragma omp simd reduction(+ : bad)
+    for (int l = 0; l < n; l++) {
+        float vx = 0.0f, vy = 0.0f, b00 = 0.0f, b01 = 0.0f, b10 = 0.0f, b11 = 0.0f;
+        const float fx = b.fx[l], fy = b.fy[l];
+#pragma GCC unroll 3
+        for (int r = 0; r < 3; r++) {
+            const float dy = ((float)r - fy) * dx;
+            const int row = b.base[l] + r * nx;
+#pragma GCC unroll 3
+            for (int q = 0; q < 3; q++) {
+                const float dxp = ((float)q - fx) * dx, wt = b.wx[q][l] * b.wy[r][l];
+                const float ux = wt * gvx[row + q], uy = wt * gvy[row + q];
+                vx += ux;
+                vy += uy;
+                b00 += ux * dxp;
+                b01 += ux * dy;
+                b10 += uy * dxp;
+                b11 += uy * dy;
+            }
         }
-#pragma omp critical(mpm_extremes)
-        extremes_merge(&all, &e);
+        float c00 = k * b00, c01 = k * b01, c10 = k * b10, c11 = k * b11;
+        V[0][l] = VX[l] = vx;
+        V[1][l] = VY[l] = vy;
+        C[0][l] = C00[l] = c00; C[1][l] = C01[l] = c01; C[2][l] = C10[l] = c10; C[3][l] = C11[l] = c11;
+        /* fluids: dJ/dt = J div v, with div v = tr C (no F), integrated exactly
+         * for C constant over the substep, J det exp(dt C) = J exp(dt tr C): it
+         * never reaches 0, where the first-order J (1 + dt tr C) could for a
+         * fast-collapsing droplet */
+        int fluid = t->fluid[b.mat[l]];
+        float Jo = J[l], Jn = Jo * mpm__expf(dt * (c00 + c11));
+        int ok = mpm__finite(Jn) & (Jn > 0.0f);
+        J[l] = fluid & ok ? Jn : Jo;
+        bad += fluid & !ok;
+        fix[l] = (!fluid) << 1;
     }
-    extremes_speeds(w, &all, vmax, cmax);
+#pragma omp simd reduction(+ : nfix)
+    for (int l = 0; l < n; l++) {
+        /* Advection fast path: a particle that stays in its cell (in double and
+         * in its float rounding) cannot become blocked, since its cell is free. */
+        double x = X[l], y = Y[l], nxp = x + ddt * V[0][l], nyp = y + ddt * V[1][l];
+        int stay = ((int)(nxp * dinv) == (int)(x * dinv)) & ((int)(nyp * dinv) == (int)(y * dinv)) &
+                   ((int)((double)(float)nxp * dinv) == (int)((double)(float)x * dinv)) &
+                   ((int)((double)(float)nyp * dinv) == (int)((double)(float)y * dinv));
+        X[l] = stay ? nxp : x;
+        Y[l] = stay ? nyp : y;
+        fix[l] |= !stay;
+        nfix += fix[l] != 0;
+    }
+    int same = 1; /* one material in the whole batch: F and extremes across the batch */
+    for (int l = 1; l < n; l++) same &= b.mat[l] == b.mat[0];
+    if (same && !t->fluid[b.mat[0]]) {
+        /* one elastic or plastic material: F and plasticity across the batch */
+        int on[MPM_BATCH];
+        bad += update_f(w, i0, n, C[0], C[1], C[2], C[3], dt, on);
+        if (t->plastic[b.mat[0]]) mpm__plasticity_batch(w, b.mat[0], i0, n, on);
+        nfix = 0;
+        for (int l = 0; l < n; l++) nfix += (fix[l] &= 1) != 0;
+    }
+    if (nfix) {
+        for (int l = 0; l < n; l++) {
+            if (!fix[l]) continue;
+            int i = i0 + l, m = b.mat[l];
+            if (fix[l] & 1) {
+                float v[2] = {V[0][l], V[1][l]};
+                advect(w, i, dt, v);
+                V[0][l] = VX[l] = v[0];
+                V[1][l] = VY[l] = v[1];
+            }
+            if (fix[l] & 2) {
+                int on;
+                bad += update_f(w, i, 1, &C[0][l], &C[1][l], &C[2][l], &C[3][l], dt, &on);
+                if (t->plastic[m]) mpm__plasticity_batch(w, m, i, 1, &on);
+            }
+            if (!same) extremes_add(e, m, V[0][l] * V[0][l] + V[1][l] * V[1][l], J[l]);
+        }
+    }
+    if (same) {
+        float v2 = 0.0f, jlo = INFINITY, jhi = -INFINITY;
+#pragma omp simd reduction(max : v2, jhi) reduction(min : jlo)
+        for (int l = 0; l < n; l++) {
+            float s2 = V[0][l] * V[0][l] + V[1][l] * V[1][l];
+            v2 = s2 > v2 ? s2 : v2;
+            jlo = J[l] < jlo ? J[l] : jlo;
+            jhi = J[l] > jhi ? J[l] : jhi;
+        }
+        extremes_add(e, b.mat[0], v2, jlo);
+        extremes_add(e, b.mat[0], v2, jhi);
+    } else {
+        for (int l = 0; l < n; l++)
+            if (!fix[l]) extremes_add(e, b.mat[l], V[0][l] * V[0][l] + V[1][l] * V[1][l], J[l]);
+    }
+    return bad;
+}
+
+/* Stages 3 and 4 on the team, over every particle. Returns this thread's
+ * count of particles whose deformation would have become non-finite, and
+ * merges its speed and J extremes into *all (for the next substep's CFL bound).
+ * Ends without a barrier. */
+static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *all) {
+    int bad = 0, n = w->p.count;
+    Extremes e;
+    extremes_init(&e);
+#pragma omp for schedule(dynamic, 32) nowait
+    for (int c = 0; c < (n + MPM_BATCH - 1) / MPM_BATCH; c++) {
+        int i0 = c * MPM_BATCH, m = n - i0;
+        bad += g2p_update_batch(w, t, i0, m < MPM_BATCH ? m : MPM_BATCH, dt, &e);
+    }
+#pragma omp critical(mpm_extremes)
+    extremes_merge(all, &e);
     return bad;
 }
 
@@ -582,35 +867,74 @@ int mpm_world_step(mpmWorld *w, float dt) {
     if (need > (double)w->def.max_substeps)
         return mpm__fail(w, MPM_ERR_UNSTABLE, "step of %g s needs %.0f substeps (speed %g m/s, wave speed %g m/s), over max_substeps %d",
                          (double)dt, need, (double)vmax, (double)cmax, w->def.max_substeps);
-    double left = dt;
-    int taken = 0, status = MPM_OK;
-    while (left > 0.0) {
-        /* Equal substeps over what is left, each within the current bound. */
-        double h0 = stable_dt(w, vmax, cmax);
-        double k = ceil(left / h0);
-        float h = (float)(left / k);
-        if (taken >= w->def.max_substeps) {
-            status = mpm__fail(w, MPM_ERR_UNSTABLE, "max_substeps %d reached with %g s of the step left (speed %g m/s)",
-                               w->def.max_substeps, left, (double)vmax);
-            break;
+    MatTable t;
+    mat_table(w, &t);
+    int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w));
+    /* shared by the team; written only inside `single` or by reductions */
+    double left = dt, kleft = 1.0;
+    int taken = 0, status = MPM_OK, go = 0, sort_now = 0, grid_bad = 0, part_bad = 0;
+    float h = 0.0f;
+    Extremes all;
+#pragma omp parallel num_threads(nt)
+    for (;;) {
+#pragma omp single
+        {
+            /* the controller: equal substeps over what is left, each within the
+             * current CFL bound */
+            go = 0;
+            if (left > 0.0) {
+                if (taken >= w->def.max_substeps) {
+                    status = mpm__fail(w, MPM_ERR_UNSTABLE, "max_substeps %d reached with %g s of the step left (speed %g m/s)",
+                                       w->def.max_substeps, left, (double)vmax);
+                } else {
+                    double h0 = stable_dt(w, vmax, cmax);
+                    kleft = ceil(left / h0);
+                    h = (float)(left / kleft);
+                    go = 1;
+                }
+            }
+            sort_now = w->drift > 2.0f;
+            grid_bad = part_bad = 0;
+            extremes_init(&all);
         }
-        mpm__stage_p2g(w, h);
-        int bad = stage_grid_update(w, h);
+        if (!go) break;
+        p2g_team(w, &t, h, sort_now);
+        if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
+        int bad = grid_update_team(w, h);
         if (bad) {
-            status = mpm__fail(w, MPM_ERR_UNSTABLE, "grid velocity not finite at %d nodes; particles left unchanged", bad);
-            break;
+#pragma omp atomic
+            grid_bad += bad;
         }
-        bad = stage_g2p_update(w, h, &vmax, &cmax);
-        w->drift += vmax * h * w->inv_dx;
-        taken++;
-        w->stats.total_substeps++;
-        w->stats.time += h;
-        w->stats.last_substep = h;
-        left = k > 1.0 ? left - h : 0.0;
+#pragma omp barrier
+        if (grid_bad) break;
+        bad = g2p_update_team(w, &t, h, &all);
         if (bad) {
-            status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J", bad);
-            break;
+#pragma omp atomic
+            part_bad += bad;
         }
+#pragma omp barrier
+#pragma omp single
+        {
+            extremes_speeds(w, &all, &vmax, &cmax);
+            w->drift += vmax * h * w->inv_dx;
+            taken++;
+            w->stats.total_substeps++;
+            w->stats.time += h;
+            w->stats.last_substep = h;
+            left = kleft > 1.0 ? left - h : 0.0;
+            if (part_bad) {
+                status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
+                                   part_bad);
+                left = 0.0;
+            }
+        }
+    }
+    if (w->ss->nomem) {
+        w->ss->nomem = 0;
+        w->drift = 1e30f; /* the block lists are incomplete: rebuild them next time */
+        status = mpm__fail(w, MPM_ERR_NOMEM, "out of memory for the scatter tiles");
+    } else if (grid_bad) {
+        status = mpm__fail(w, MPM_ERR_UNSTABLE, "grid velocity not finite at %d nodes; particles left unchanged", grid_bad);
     }
     w->stats.substeps = taken;
     mpm__refresh_stats(w);

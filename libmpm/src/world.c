@@ -1,6 +1,7 @@
 /* World lifetime, definition defaults, errors, materials, stats and hashing. */
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -70,6 +71,12 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
         snprintf(why, n, "cell_size must be finite and > 0");
         return MPM_ERR_INVALID;
     }
+    /* particle volumes are cell_size^2 / per_cell and masses volume x density, in float */
+    if (!(mpm__finite(d->cell_size * d->cell_size) && d->cell_size * d->cell_size >= FLT_MIN)) {
+        snprintf(why, n, "cell_size^2 (the particle volume scale) must be a normal float (got cell_size %g)",
+                 (double)d->cell_size);
+        return MPM_ERR_INVALID;
+    }
     if (!mpm__finite(d->gravity[0]) || !mpm__finite(d->gravity[1])) {
         snprintf(why, n, "gravity must be finite");
         return MPM_ERR_INVALID;
@@ -106,6 +113,10 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
         char sub[160];
         if (mpm__material_check(&d->materials[i], sub, sizeof sub) != MPM_OK) {
             snprintf(why, n, "material %d: %s", i, sub);
+            return MPM_ERR_INVALID;
+        }
+        if (!mpm__finite(d->cell_size * d->cell_size * d->materials[i].density)) {
+            snprintf(why, n, "material %d: density x cell_size^2 (the particle mass scale) overflows", i);
             return MPM_ERR_INVALID;
         }
     }
@@ -226,6 +237,8 @@ int mpm_world_set_material(mpmWorld *w, int id, const mpmMaterialDef *m) {
     char why[160];
     if (mpm__material_check(m, why, sizeof why) != MPM_OK)
         return mpm__fail(w, MPM_ERR_INVALID, "material %d: %s", id, why);
+    if (!mpm__finite(w->dx * w->dx * m->density))
+        return mpm__fail(w, MPM_ERR_INVALID, "material %d: density x cell_size^2 (the particle mass scale) overflows", id);
     if (m->model != w->def.materials[id].model && mpm_particles_count(w, 1u << id) > 0)
         return mpm__fail(w, MPM_ERR_MATERIAL, "material %d is in use by particles and cannot change model", id);
     w->def.materials[id] = *m;

@@ -6,6 +6,14 @@
 #include <check.h>
 #include <stdlib.h>
 
+int test_loops(int n, int lo) {
+    const char *e = getenv("MPM_TEST_SCALE");
+    double s = e ? atof(e) : 1.0;
+    if (!(s > 0.0 && s < 1.0)) return n;
+    int k = (int)(s * n + 0.5);
+    return k < lo ? (lo < n ? lo : n) : k;
+}
+
 int main(void) {
     Suite *s = suite_create("libmpm");
     add_core_tests(s);

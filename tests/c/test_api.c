@@ -165,9 +165,10 @@ END_TEST
 START_TEST(test_same_hash_for_any_thread_count) {
     uint64_t h[3];
     int threads[3] = {1, 2, 4};
+    const int frames = test_loops(20, 5);
     for (int k = 0; k < 3; k++) {
         mpmWorld *w = scene(threads[k]);
-        for (int f = 0; f < 20; f++) ck_assert_int_gt(mpm_world_step(w, 1.0f / 60.0f), 0);
+        for (int f = 0; f < frames; f++) ck_assert_int_gt(mpm_world_step(w, 1.0f / 60.0f), 0);
         h[k] = mpm_world_hash(w);
         mpm_world_destroy(w);
     }
@@ -179,15 +180,16 @@ END_TEST
 START_TEST(test_two_worlds_in_two_threads) {
     /* the same scene stepped alone, then two copies stepped at once from two
      * OpenMP threads (each world single-threaded inside): all hashes agree */
+    const int frames = test_loops(15, 4);
     mpmWorld *ref = scene(1);
-    for (int f = 0; f < 15; f++) mpm_world_step(ref, 1.0f / 60.0f);
+    for (int f = 0; f < frames; f++) mpm_world_step(ref, 1.0f / 60.0f);
     uint64_t want = mpm_world_hash(ref);
     mpm_world_destroy(ref);
     uint64_t got[2] = {0, 0};
     mpmWorld *ws[2] = {scene(1), scene(1)};
 #pragma omp parallel for num_threads(2)
     for (int k = 0; k < 2; k++) {
-        for (int f = 0; f < 15; f++) mpm_world_step(ws[k], 1.0f / 60.0f);
+        for (int f = 0; f < frames; f++) mpm_world_step(ws[k], 1.0f / 60.0f);
         got[k] = mpm_world_hash(ws[k]);
     }
     ck_assert(got[0] == want && got[1] == want);

@@ -213,6 +213,33 @@ START_TEST(test_svd_edge_cases) {
 }
 END_TEST
 
+/* The batch loops' own log and exp (linalg.h) against libm in double: within
+ * 2 ulp of the exact value over the ranges the models use; log_abs floors |x|
+ * at 1e-6, and exp clamps to a finite float. */
+START_TEST(test_log_exp_against_libm) {
+    for (double x = 1e-6; x < 1e30; x *= 1.001) {
+        float f = (float)x;
+        double ref = log((double)f);
+        double ulp = (double)nextafterf((float)fabs(ref), INFINITY) - fabs((float)ref);
+        if (fabs(ref) > 1e-3) ck_assert_msg(fabs(mpm__log_abs(f) - ref) <= 2.0 * ulp, "log(%g)", x);
+        else ck_assert_msg(fabs(mpm__log_abs(f) - ref) <= 1e-9, "log(%g) near 1", x);
+        ck_assert(mpm__log_abs(-f) == mpm__log_abs(f));
+    }
+    ck_assert(mpm__log_abs(0.0f) == mpm__log_abs(1e-6f));
+    ck_assert(mpm__log_abs(1e-9f) == mpm__log_abs(1e-6f));
+    ck_assert(mpm__log_abs(1.0f) == 0.0f);
+    for (double x = -87.0; x < 88.5; x += 1e-3) {
+        float f = (float)x;
+        double ref = exp((double)f);
+        double ulp = (double)nextafterf((float)ref, INFINITY) - (float)ref;
+        ck_assert_msg(fabs(mpm__expf(f) - ref) <= 2.0 * ulp, "exp(%g)", x);
+    }
+    ck_assert(mpm__expf(0.0f) == 1.0f);
+    ck_assert(isfinite(mpm__expf(1e30f)) && mpm__expf(1e30f) > 1e38f);
+    ck_assert(mpm__expf(-1e30f) >= 0.0f && mpm__expf(-1e30f) < 2e-38f);
+}
+END_TEST
+
 /* ---- erase ------------------------------------------------------------------------------- */
 
 START_TEST(test_erase_counts_exact) {
@@ -266,9 +293,11 @@ START_TEST(test_water_behind_one_cell_wall) {
     int n = mpm_particles_fill_rect(w, MPM_WATER, dx, dx, 20.0f * dx, 50.0f * dx, 4, 0, 0, 3);
     ck_assert_int_gt(n, 1000);
     float *xy = malloc(sizeof(float) * 2 * (size_t)n);
-    for (int f = 0; f < 600; f++) { /* 10 s */
+    /* 10 s, checked every 1 s (shorter runs: 10 checks, at least 2 s) */
+    const int frames = test_loops(600, 120), every = frames / 10;
+    for (int f = 0; f < frames; f++) {
         ck_assert_int_gt(mpm_world_step(w, 1.0f / 60.0f), 0);
-        if (f % 60 == 59) {
+        if (f % every == every - 1) {
             ck_assert_int_eq(mpm_particles_get_positions(w, xy, n), n);
             for (int i = 0; i < n; i++) {
                 ck_assert(xy[2 * i] < 20.0f * dx);
@@ -291,6 +320,7 @@ void add_core_tests(Suite *s) {
     tcase_add_test(tc, test_free_fall_closed_form);
     tcase_add_test(tc, test_spinning_disk_angular_momentum);
     tcase_add_test(tc, test_svd_edge_cases);
+    tcase_add_test(tc, test_log_exp_against_libm);
     tcase_add_test(tc, test_erase_counts_exact);
     tcase_add_test(tc, test_water_behind_one_cell_wall);
     suite_add_tcase(s, tc);

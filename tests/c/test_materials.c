@@ -96,6 +96,33 @@ START_TEST(test_adaptive_substeps) {
 }
 END_TEST
 
+/* Water slammed into the floor at 20 m/s (Mach 1.4 for the preset, c ~ 14 m/s)
+ * must neither stop the step nor stay crushed: the fluid's pressure
+ * K (1/J - 1) grows without bound as J -> 0 (materials.c). With the former
+ * K (1 - J) the step ended in MPM_ERR_UNSTABLE at frame 8 (J -> 0). */
+START_TEST(test_water_hard_impact_recovers) {
+    mpmWorldDef d = mpm_world_default();
+    d.grid_width = d.grid_height = 32;
+    d.cell_size = 1.0f / 32.0f;
+    d.capacity = 16 * 32 * 32;
+    mpmWorld *w = NULL;
+    ck_assert_int_eq(mpm_world_create(&d, &w), MPM_OK);
+    int n = mpm_particles_fill_rect(w, MPM_WATER, 0.3f, 0.2f, 0.7f, 0.5f, 4, 0.0f, -20.0f, 1);
+    ck_assert_int_gt(n, 400);
+    mpmStats st;
+    for (int f = 0; f < 20; f++) {
+        int k = mpm_world_step(w, 1.0f / 60.0f);
+        ck_assert_msg(k > 0, "frame %d: %s", f, mpm_world_last_error(w));
+        mpm_world_get_stats(w, &st);
+        ck_assert(st.min_j > 0.0f && isfinite(st.max_j));
+    }
+    /* a third of a second after the impact every particle has its volume back
+     * to within a factor 2 (about 0.68 is measured) */
+    ck_assert_msg(st.min_j > 0.5f, "min J %g after the impact", (double)st.min_j);
+    mpm_world_destroy(w);
+}
+END_TEST
+
 START_TEST(test_snow_plastic_j_clamped) {
     mpmWorldDef d = mpm_world_default();
     d.gravity[1] = -30.0f; /* squash it hard */
@@ -136,6 +163,7 @@ void add_material_tests(Suite *s) {
     tcase_set_timeout(tc, 600);
     tcase_add_test(tc, test_models_stay_finite_and_differ);
     tcase_add_test(tc, test_adaptive_substeps);
+    tcase_add_test(tc, test_water_hard_impact_recovers);
     tcase_add_test(tc, test_snow_plastic_j_clamped);
     tcase_add_test(tc, test_convert_changes_material);
     suite_add_tcase(s, tc);

@@ -4,4 +4,11 @@
 void add_core_tests(Suite *s);
 void add_api_tests(Suite *s);
 void add_material_tests(Suite *s);
+
+/* The length of a long loop (frames of a run): n, or, when the environment
+ * sets MPM_TEST_SCALE to s in (0, 1), round(s n) but never fewer than lo.
+ * Slow builds (the ASan/UBSan run, `make test-asan`) set it; each test that
+ * uses it checks the same things at every length. Unset, 1 or anything not in
+ * (0, 1) gives n. */
+int test_loops(int n, int lo);
 #endif
