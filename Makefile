@@ -9,10 +9,12 @@ VENV    := .venv
 PY      := $(VENV)/bin/python
 
 # Library flags: strict C99, no -ffast-math (it removes the NaN checks the step relies on).
+# -fno-math-errno only says libmpm never reads errno: sqrtf becomes one instruction
+# (same correctly rounded result), so the per-material batch loops vectorise.
 WARN    := -std=c99 -Wall -Wextra -Wpedantic
 OPT     ?= -O3
 ARCH    ?= $(shell $(CC) -march=native -E -x c /dev/null >/dev/null 2>&1 && echo -march=native)
-CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
+CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fno-math-errno -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
 LDLIBS_LIB := -fopenmp -lm
 
 LIB_SRC := $(wildcard libmpm/src/*.c)
@@ -50,7 +52,10 @@ install: lib
 	printf '$(call PC_TEXT,$(PREFIX),$${prefix}/lib,$${prefix}/include)' > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libmpm.pc
 
 # ---- dependencies ---------------------------------------------------------
-DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev
+# clang, libclang-rt-14-dev, libomp-dev: the libFuzzer targets (fuzz/fuzz.mk; libFuzzer
+# and the sanitizer runtimes are in libclang-rt-14-dev on Debian 12, which clang only
+# recommends; libomp for clang's -fopenmp). valgrind: `make valgrind`.
+DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
 deps: $(VENV)/.ok deps-check
 deps-check:
 	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -77,11 +82,16 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 test-c: $(BUILD)/test_mpm test-readme
 	CK_FORK=no OMP_WAIT_POLICY=passive $(BUILD)/test_mpm
 
-# Every suite that a fragment below defines joins `make test`.
+# Every suite that a fragment below defines joins `make test`. tests/stress/stress.mk
+# adds the stress cases, the Check suite under ASan+UBSan and valgrind; fuzz/fuzz.mk
+# the two 60 s libFuzzer runs.
 TEST_SUITES := test-c $(if $(wildcard bindings/bindings.mk),test-python) $(if $(wildcard game/game.mk),test-game) \
-               $(if $(wildcard validation/validation.mk),test-accuracy) $(if $(wildcard tests/stress/stress.mk),test-stress)
+               $(if $(wildcard validation/validation.mk),test-accuracy) \
+               $(if $(wildcard tests/stress/stress.mk),test-stress test-asan valgrind) \
+               $(if $(wildcard fuzz/fuzz.mk),test-fuzz)
 test: deps lib
-	@set -e; for t in $(TEST_SUITES); do echo "== $$t"; $(MAKE) --no-print-directory $$t; done
+	@set -e; for t in $(TEST_SUITES); do echo "== $$t"; s=$$(date +%s); $(MAKE) --no-print-directory $$t; \
+	  echo "== $$t passed in $$(( $$(date +%s) - s )) s"; done
 	@echo "all test suites passed: $(TEST_SUITES)"
 
 # ---- examples -------------------------------------------------------------

@@ -4,7 +4,7 @@
  *                 for that: cfl is limited to (0, 1] and the substep is always
  *                 min(max_substep, cfl dx / (|v| + c)). We create the world with
  *                 cfl = 1 and max_substep = the fixed substep h = CFL dx / c0, and
- *                 zero the cached wave speeds, so the bound keeps only its |v|
+ *                 zero the cached wave and stability speeds, so the bound keeps only its |v|
  *                 term (dx / |v|, far above h for a resting block). A substep the
  *                 library had to shorten below h means particle speeds reached
  *                 dx/h = c0/CFL: we count that as a blow-up too.
@@ -26,6 +26,23 @@ static float p_wave(const mpmMaterialDef *m) {
     return sqrtf((la + 2.0f * mu) / m->density);
 }
 
+/* The largest CFL (in units of p_wave) the adaptive controller takes for the
+ * material at rest with cfl = 1: c0 / max(c0, c_s), with the stability speed
+ * c_s = sqrt(2 (lambda + mu)/rho) (K for lambda + mu of a fluid; materials.c,
+ * mpm__wave_speed_j): 1/sqrt(2) for a fluid, 0.84 at nu = 0.3. */
+static float controller_cfl(const mpmMaterialDef *m) {
+    float s;
+    if (m->model == MPM_MODEL_FLUID) {
+        s = sqrtf(2.0f * m->bulk_modulus / m->density);
+    } else {
+        float E = m->youngs_modulus, nu = m->poisson_ratio;
+        float mu = E / (2.0f * (1.0f + nu)), la = E * nu / ((1.0f + nu) * (1.0f - 2.0f * nu));
+        s = sqrtf(2.0f * (la + mu) / m->density);
+    }
+    float c0 = p_wave(m);
+    return c0 / fmaxf(c0, s);
+}
+
 static const char *const mat_names[4] = {"water", "sand", "jelly", "snow"};
 
 /* One run at a fixed CFL: returns 1 if stable. why gets the failure. */
@@ -43,7 +60,7 @@ static int fixed_cfl_run(int material, float cfl, int n, int substeps, char *why
         snprintf(why, wn, "create failed");
         return 0;
     }
-    for (int k = 0; k < MPM_MAX_MATERIALS; k++) w->cache[k].wave_speed = 0.0f; /* adaptivity off */
+    for (int k = 0; k < MPM_MAX_MATERIALS; k++) w->cache[k].wave_speed = w->cache[k].stable_speed = 0.0f; /* adaptivity off */
     stress_block(w, material, 0.15f, d.cell_size, 0.65f, 0.4f, 4, 0.0f, 0.0f, 0.05f, 7u + (uint64_t)material);
     double budget = stress_budget(w, 0.0);
     int ok = 1;
@@ -88,8 +105,9 @@ static int fixed_cfl_run(int material, float cfl, int n, int substeps, char *why
 
 /* Sweep CFL 0.1 .. 2.0 for one material; record the critical CFL (first
  * unstable value). Pass: nothing ever escapes (positions inside, state finite,
- * or a clean UNSTABLE) and the critical CFL is above 1.0, the largest cfl a
- * world definition accepts. */
+ * or a clean UNSTABLE) and the critical CFL is above the largest CFL the
+ * adaptive controller takes at rest (controller_cfl, for cfl = 1, the largest
+ * cfl a world definition accepts). */
 static int cfl_fixed(StressCtx *ctx, int material) {
     int n = ctx->long_mode ? 64 : 32, substeps = ctx->long_mode ? 3000 : 600;
     float critical = 0.0f;
@@ -113,13 +131,15 @@ static int cfl_fixed(StressCtx *ctx, int material) {
         snprintf(ctx->detail, sizeof ctx->detail, "%s: %s", mat_names[material], first_why);
         return 0;
     }
+    mpmWorldDef d = mpm_world_default();
+    float limit = controller_cfl(&d.materials[material]);
     if (critical == 0.0f)
         snprintf(ctx->detail, sizeof ctx->detail, "%s %dx%d, %d substeps: stable at every CFL 0.1..2.0 (critical > 2.0)",
                  mat_names[material], n, n, substeps);
     else
-        snprintf(ctx->detail, sizeof ctx->detail, "%s %dx%d, %d substeps: critical CFL %.1f (%s)", mat_names[material], n,
-                 n, substeps, (double)critical, first_why);
-    return critical == 0.0f || critical > 1.05f;
+        snprintf(ctx->detail, sizeof ctx->detail, "%s %dx%d, %d substeps: critical CFL %.1f, controller's %.2f (%s)",
+                 mat_names[material], n, n, substeps, (double)critical, (double)limit, first_why);
+    return critical == 0.0f || critical > limit;
 }
 
 static int cfl_fixed_water(StressCtx *c) { return cfl_fixed(c, MPM_WATER); }

@@ -38,7 +38,7 @@ static mpmWorld *mpm88(int n, float max_substep, int fixed) {
     mpmWorld *w = stress_world(&d);
     if (!w) return NULL;
     if (fixed)
-        for (int k = 0; k < MPM_MAX_MATERIALS; k++) w->cache[k].wave_speed = 0.0f;
+        for (int k = 0; k < MPM_MAX_MATERIALS; k++) w->cache[k].wave_speed = w->cache[k].stable_speed = 0.0f;
     /* mpm88's bound = 3: walls three cells thick */
     float t = 3.0f / (float)n;
     mpm_solid_set_rect(w, 0.0f, 0.0f, t, 1.0f, 1, MPM_SOLID_ANY);

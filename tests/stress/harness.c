@@ -203,14 +203,12 @@ static const StressCase *const tables[] = {stress_cases_numeric, stress_cases_in
 static const struct {
     const char *name, *bug;
 } known[] = {
-    {"cfl-adaptive", "water blows up at cfl 0.8-1.0 although mpmWorldDef accepts cfl up to 1: the fluid's CFL wave "
-                     "speed sqrt(K/rho) is too low (critical CFL ~0.8, see cfl-fixed-water); step.c/materials.c"},
-    {"cfl-fixed-water", "critical CFL of the fluid ~0.8 < 1.0, the largest cfl a definition accepts"},
+    {NULL, NULL}, /* none open */
 };
 
 static const char *known_bug(const char *name) {
     for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-        if (strcmp(known[k].name, name) == 0) return known[k].bug;
+        if (known[k].name && strcmp(known[k].name, name) == 0) return known[k].bug;
     return NULL;
 }
 

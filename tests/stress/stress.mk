@@ -2,8 +2,10 @@
 # Makefile, which defines CC, WARN, BUILD, LIB_A, LIB_SRC, INCLUDE and deps-check.
 #   make test-stress   short stress cases (< 3 min on 2 cores); ends "N passed, N failed"
 #   make stress        long versions, incl. the 100 000-substep soak of a game level
-#   make test-asan     the Check suite (tests/c) with libmpm compiled in, under ASan+UBSan
-#   make valgrind      a representative small program under valgrind memcheck, must be clean
+#   make test-asan     the whole Check suite (tests/c) with libmpm compiled in, under
+#                      ASan+UBSan (part of `make test`; about 1 min on 2 idle cores)
+#   make valgrind      a representative small program under valgrind memcheck, must be
+#                      clean (part of `make test`; about 20 s CPU)
 
 STRESS_SRC := $(wildcard tests/stress/*.c)
 STRESS_BIN := $(BUILD)/stress
@@ -25,16 +27,43 @@ stress: $(STRESS_BIN)
 	OMP_WAIT_POLICY=passive $(STRESS_BIN) --long
 
 # The whole Check suite with the library sources compiled in, under AddressSanitizer
-# and UndefinedBehaviorSanitizer; any report aborts the run. CK_FORK=no as in test-c.
+# and UndefinedBehaviorSanitizer (+ float-cast-overflow, which GCC's "undefined"
+# leaves out); any report aborts the run. Part of `make test`. To keep it short
+# (measured in docs/RELIABILITY.md):
+#   -O2 $(ARCH) instead of -O1: the same checks, about a third less CPU;
+#   OMP_NUM_THREADS=1: the suite's worlds are small and step faster on one thread
+#     (worlds that ask for 2 or 4 threads, and the two-world test, still get them);
+#   every tcase of tests/c (CK_RUN_CASE) in its own process, all at once, so both
+#     cores work; CK_FORK=no as in test-c;
+#   MPM_TEST_SCALE=0.25: the three longest loops (wall, thread-hash and two-world
+#     runs) take a quarter of their frames, same checks (tests/c/tests.h).
+# The run fails unless every process passes and the tests run add up to every
+# tcase_add_test in tests/c.
 ASAN_BIN := $(BUILD)/test_mpm_asan
-ASAN_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+ASAN_FLAGS := -O2 $(ARCH) -g -fno-omit-frame-pointer -fsanitize=address,undefined,float-cast-overflow \
+              -fno-sanitize-recover=all
+ASAN_ENV := CK_FORK=no OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive MPM_TEST_SCALE=0.25 \
+            ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+ASAN_CASES = $(shell sed -n 's/.*tcase_create("\([^"]*\)").*/\1/p' tests/c/*.c)
+ASAN_NTESTS = $(shell grep -ho 'tcase_add_test[^_a-z]' tests/c/*.c | wc -l)
 $(ASAN_BIN): $(wildcard tests/c/*.c) $(wildcard tests/c/*.h) $(LIB_SRC) $(wildcard libmpm/src/*.h) libmpm/include/mpm.h | deps-check
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) $(ASAN_FLAGS) -fopenmp -I$(INCLUDE) -Ilibmpm/src $$(pkg-config --cflags check) \
 	  $(wildcard tests/c/*.c) $(LIB_SRC) $$(pkg-config --libs check) -fopenmp -lm -o $@
 
 test-asan: $(ASAN_BIN)
-	CK_FORK=no ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 $(ASAN_BIN)
+	@rm -f $(BUILD)/asan-*.log $(BUILD)/asan-*.rc; t0=$$(date +%s); \
+	for c in $(ASAN_CASES); do \
+	  ( s=$$(date +%s); CK_RUN_CASE=$$c $(ASAN_ENV) $(ASAN_BIN) > $(BUILD)/asan-$$c.log 2>&1; \
+	    echo "$$? $$(( $$(date +%s) - s ))" > $(BUILD)/asan-$$c.rc ) & \
+	done; wait; fail=0; ran=0; \
+	for c in $(ASAN_CASES); do \
+	  read rc secs < $(BUILD)/asan-$$c.rc; cat $(BUILD)/asan-$$c.log; \
+	  echo "test-asan: case $$c: exit $$rc, $$secs s"; [ "$$rc" = 0 ] || fail=1; \
+	  n=$$(sed -n 's/^[0-9]*%: Checks: \([0-9]*\),.*/\1/p' $(BUILD)/asan-$$c.log); ran=$$((ran + $${n:-0})); \
+	done; \
+	echo "test-asan: $$ran of $(ASAN_NTESTS) tests ran under ASan+UBSan in $$(( $$(date +%s) - t0 )) s"; \
+	[ $$fail = 0 ] && [ $$ran = $(ASAN_NTESTS) ]
 
 # valgrind memcheck of a small mixed scene (tests/stress/valgrind/valgrind_scene.c).
 # The library sources are compiled in at -O2 without -march=native: valgrind 3.19
@@ -48,7 +77,7 @@ $(VALGRIND_BIN): tests/stress/valgrind/valgrind_scene.c $(LIB_SRC) $(wildcard li
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) -O2 -g -fopenmp -I$(INCLUDE) -Ilibmpm/src $< $(LIB_SRC) -fopenmp -lm -o $@
 
-valgrind: $(VALGRIND_BIN)
+valgrind: $(VALGRIND_BIN) | deps-check
 	OMP_NUM_THREADS=1 valgrind --tool=memcheck --error-exitcode=1 --leak-check=full \
 	  --errors-for-leak-kinds=definite,indirect,possible --show-leak-kinds=definite,indirect,possible \
 	  --track-origins=yes -q $(VALGRIND_BIN)
