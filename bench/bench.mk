@@ -5,8 +5,12 @@
 #                      prints a table and writes $(BUILD)/bench.csv
 #   make bench BENCH_ARGS="-r 7 -s water128,game"   other options (see bench/bench.c)
 #   make bench-peers   the same water and mixed scenes in Taichi on the CPU
-#                      (bench/peers.py, in a venv under $(BUILD)); skipped with a
-#                      message if Taichi cannot be installed
+#                      (bench/peers.py, in a venv under $(BUILD)); then the dam break
+#                      of the accuracy suite with its Taichi peer (mpm88's scheme at
+#                      12, 24, 48 cells over a) in the same run: make bench-accuracy
+#                      ONLY=dam_break (build/accuracy/dam_break.csv, docs/accuracy/
+#                      dam_break*.png); skipped with a message if Taichi cannot be
+#                      installed
 
 BENCH      := $(BUILD)/bench
 BENCH_ARGS ?=
@@ -36,4 +40,6 @@ bench-peers: $(BENCH)
 	rm -f $(PEERS_CSV); \
 	$(BENCH) -s water128,water256,mixed -o $(PEERS_CMP) $(BENCH_ARGS) && \
 	for t in 1 2; do TI_LOG_LEVEL=warn $(PEERS_VENV)/bin/python bench/peers.py --threads $$t --csv $(PEERS_CSV) || exit 1; done && \
-	$(PEERS_VENV)/bin/python bench/peers.py --compare $(PEERS_CMP) --csv $(PEERS_CSV)
+	$(PEERS_VENV)/bin/python bench/peers.py --compare $(PEERS_CMP) --csv $(PEERS_CSV) && \
+	echo "bench-peers: the dam break against Taichi's mpm88 scheme (make bench-accuracy ONLY=dam_break)" && \
+	$(MAKE) --no-print-directory bench-accuracy ONLY=dam_break

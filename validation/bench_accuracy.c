@@ -3,7 +3,13 @@
  * sweep; each configuration runs REPEATS times (median wall time, monotonic
  * clock, fixed thread count). Writes build/accuracy/<problem>.csv, plots
  * docs/accuracy/<problem>.png and the measured tables docs/accuracy/tables.md,
- * which docs/ACCURACY.md is assembled from. */
+ * which docs/ACCURACY.md is assembled from.
+ *
+ * The dam break also runs, in the same invocation, its Taichi peer
+ * (bench/peers.py --dam-break: mpm88's scheme at 12, 24, 48 cells over a)
+ * when PEER_PY names a Python with Taichi (make bench-accuracy and make
+ * bench-peers set it when build/peers-venv has Taichi); the peer's dumps are
+ * measured here with the same front and metric code as libmpm's run. */
 #include "val.h"
 
 #include <math.h>
@@ -17,11 +23,25 @@ static FILE *tables;
 
 typedef struct run {
     const char *sweep;
+    const char *code;    /* "libmpm", or "taichi" for the dam break's peer */
     vcfg c;
     vres r;
     double wall_med, wall_min, wall_max;
-    double err; /* the error plotted */
+    double err;          /* the error plotted */
+    double err_lo, err_hi; /* range of r.err over the repeats (libmpm: bit-reproducible, so equal) */
+    double cfl, ppc;     /* as run (the peer: its sound-speed CFL c dt/dx and its 3.125 particles per cell) */
+    double load;         /* 1-minute load average when the configuration started */
 } run;
+
+static double loadavg(void) {
+    double l = NAN;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf", &l) != 1) l = NAN;
+        fclose(f);
+    }
+    return l;
+}
 
 static int cmpd(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -32,11 +52,17 @@ static run do_run(const char *pname, vres (*f)(vcfg), const char *sweep, int res
     run u;
     memset(&u, 0, sizeof u);
     u.sweep = sweep;
+    u.code = "libmpm";
     u.c = val_cfg(res, cfl, ppc, THREADS, variant);
+    u.cfl = (double)cfl;
+    u.ppc = ppc;
+    u.load = loadavg();
     double w[16];
     for (int k = 0; k < REPEATS; k++) {
         vres r = f(u.c);
-        if (k == 0) u.r = r;
+        if (k == 0) u.r = r, u.err_lo = u.err_hi = r.err;
+        u.err_lo = fmin(u.err_lo, r.err);
+        u.err_hi = fmax(u.err_hi, r.err);
         w[k] = r.wall;
     }
     qsort(w, (size_t)REPEATS, sizeof w[0], cmpd);
@@ -54,29 +80,42 @@ static void write_csv(const char *name, run *u, int n, const char *auxnames) {
     snprintf(path, sizeof path, "build/accuracy/%s.csv", name);
     FILE *f = fopen(path, "w");
     if (!f) { perror(path); return; }
-    fprintf(f, "problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,%s,wall_median_s,wall_min_s,wall_max_s,substeps,particles\n",
+    fprintf(f, "problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,%s,wall_median_s,wall_min_s,wall_max_s,substeps,particles,"
+               "code,err_min_over_runs,err_max_over_runs,load1\n",
             auxnames);
     for (int i = 0; i < n; i++)
-        fprintf(f, "%s,%s,%d,%.3f,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%lld,%d\n", name, u[i].sweep,
-                u[i].c.res, (double)u[i].c.cfl, u[i].c.ppc, u[i].c.threads, u[i].r.ok, u[i].r.value, u[i].r.exact, u[i].err,
+        fprintf(f, "%s,%s,%d,%.3f,%g,%d,%d,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%lld,%d,%s,%.6g,%.6g,%.2f\n", name,
+                u[i].sweep, u[i].c.res, u[i].cfl, u[i].ppc, u[i].c.threads, u[i].r.ok, u[i].r.value, u[i].r.exact, u[i].err,
                 u[i].r.aux[0], u[i].r.aux[1], u[i].r.aux[2], u[i].r.aux[3], u[i].wall_med, u[i].wall_min, u[i].wall_max,
-                u[i].r.substeps, u[i].r.particles);
+                u[i].r.substeps, u[i].r.particles, u[i].code, u[i].err_lo, u[i].err_hi, u[i].load);
     fclose(f);
 }
 
-static void plot(const char *name, const char *title, const char *ylab, run *u, int n) {
-    /* each sweep's series, with the base configuration (the resolution-sweep
-     * run at the sweep's resolution) included, ordered by the swept parameter */
-    static double xs[3][64], ys[3][64], key[3][64];
-    int cnt[3] = {0, 0, 0};
-    const char *sw[3] = {"res", "cfl", "ppc"};
-    for (int k = 0; k < 3; k++) {
+/* One plotted series: the runs of one sweep (of one code), ordered by the
+ * swept parameter; a CFL or ppc sweep includes its base configuration (the
+ * resolution-sweep run of the same code at the sweep's resolution). */
+typedef struct sweepdef {
+    const char *sweep, *code;
+    int key;          /* ordered by 0 res, 1 cfl, 2 ppc */
+    unsigned rgb;
+    int pareto;       /* part of the Pareto front */
+    const char *label;
+} sweepdef;
+
+static void plot_sweeps(const char *name, const char *title, const char *ylab, run *u, int n, const sweepdef *sd, int nsd) {
+    static double xs[8][64], ys[8][64], key[8][64];
+    int cnt[8] = {0};
+    vseries s[8];
+    if (nsd > 8) nsd = 8;
+    for (int k = 0; k < nsd; k++) {
         int base_res = -1;
-        for (int i = 0; i < n; i++) if (!strcmp(u[i].sweep, sw[k])) { base_res = u[i].c.res; break; }
+        for (int i = 0; i < n; i++)
+            if (!strcmp(u[i].sweep, sd[k].sweep) && !strcmp(u[i].code, sd[k].code)) { base_res = u[i].c.res; break; }
         for (int i = 0; i < n; i++) {
-            int take = !strcmp(u[i].sweep, sw[k]) || (k > 0 && !strcmp(u[i].sweep, "res") && u[i].c.res == base_res);
-            if (!take || cnt[k] >= 64) continue;
-            double kv = k == 0 ? u[i].c.res : k == 1 ? (double)u[i].c.cfl : u[i].c.ppc;
+            int mine = !strcmp(u[i].sweep, sd[k].sweep) && !strcmp(u[i].code, sd[k].code);
+            int base = sd[k].key > 0 && !strcmp(u[i].sweep, "res") && !strcmp(u[i].code, sd[k].code) && u[i].c.res == base_res;
+            if (!(mine || base) || cnt[k] >= 64) continue;
+            double kv = sd[k].key == 0 ? u[i].c.res : sd[k].key == 1 ? u[i].cfl : u[i].ppc;
             int j = cnt[k]++;
             while (j > 0 && key[k][j - 1] > kv) {
                 key[k][j] = key[k][j - 1]; xs[k][j] = xs[k][j - 1]; ys[k][j] = ys[k][j - 1];
@@ -84,37 +123,238 @@ static void plot(const char *name, const char *title, const char *ylab, run *u, 
             }
             key[k][j] = kv; xs[k][j] = u[i].wall_med; ys[k][j] = u[i].err;
         }
+        vseries v = {xs[k], ys[k], cnt[k], sd[k].rgb, sd[k].pareto, sd[k].label, 0};
+        s[k] = v;
     }
-    vseries s[3] = {{xs[0], ys[0], cnt[0], 0xd62728, 1, "RESOLUTION"},
-                    {xs[1], ys[1], cnt[1], 0x1f77b4, 1, "CFL"},
-                    {xs[2], ys[2], cnt[2], 0x2ca02c, 1, "PARTICLES/CELL"}};
     char path[256];
     snprintf(path, sizeof path, "docs/accuracy/%s.png", name);
-    png_loglog(path, title, "WALL TIME (S), MEDIAN OF RUNS", ylab, s, 3);
+    png_loglog(path, title, "WALL TIME (S), MEDIAN OF RUNS", ylab, s, nsd);
 }
 
-/* Pareto front membership over all runs of a problem */
-static int on_front(run *u, int n, int i) {
-    if (!isfinite(u[i].err)) return 0;
-    for (int j = 0; j < n; j++)
-        if (j != i && isfinite(u[j].err) &&
-            ((u[j].wall_med <= u[i].wall_med && u[j].err < u[i].err) || (u[j].wall_med < u[i].wall_med && u[j].err <= u[i].err)))
+static const sweepdef SW3[3] = {{"res", "libmpm", 0, 0xd62728, 1, "RESOLUTION"},
+                                {"cfl", "libmpm", 1, 0x1f77b4, 1, "CFL"},
+                                {"ppc", "libmpm", 2, 0x2ca02c, 1, "PARTICLES/CELL"}};
+static void plot(const char *name, const char *title, const char *ylab, run *u, int n) {
+    plot_sweeps(name, title, ylab, u, n, SW3, 3);
+}
+
+/* ---- dam break: the plots, the Taichi peer ---------------------------- */
+static const sweepdef SWDAM[5] = {{"res", "libmpm", 0, 0xd62728, 1, "LIBMPM RES"},
+                                  {"cfl", "libmpm", 1, 0x1f77b4, 1, "LIBMPM CFL"},
+                                  {"ppc", "libmpm", 2, 0x2ca02c, 1, "LIBMPM PPC"},
+                                  {"j1", "libmpm", 0, 0xff7f0e, 1, "LIBMPM J=1 RES"},
+                                  {"taichi", "taichi", 0, 0x9467bd, 0, "TAICHI MPM88 RES"}};
+static const char *DAM_T1 = "3 DAM BREAK: MAX REL. ERROR OF Z VS MARTIN-MOYCE, T 1-3.5";
+static const char *DAM_T2 = "3 DAM BREAK: MAX REL. DIFF. OF Z VS FINEST RUN OF SAME CODE";
+
+static void dam_plots(run *u, int n) {
+    static run v[64];
+    sweepdef sd[5];
+    plot_sweeps("dam_break", DAM_T1, "MAX REL. ERROR OF Z", u, n, SWDAM, 5);
+    for (int i = 0; i < n && i < 64; i++) { v[i] = u[i]; v[i].err = u[i].r.aux[1]; }
+    /* the front over the test configuration's sweeps only (the J=1 runs have their own reference) */
+    memcpy(sd, SWDAM, sizeof sd);
+    sd[3].pareto = 0;
+    plot_sweeps("dam_break_self", DAM_T2, "MAX REL. DIFF. OF Z", v, n < 64 ? n : 64, sd, 5);
+}
+
+/* Z(T): the data, libmpm (test config) and the peer at 12, 24, 48 cells;
+ * from build/accuracy/dam_break_fronts.csv (written by dam_fronts_csv) */
+static void dam_front_plot(void) {
+    FILE *f = fopen("build/accuracy/dam_break_fronts.csv", "r");
+    if (!f) { perror("build/accuracy/dam_break_fronts.csv"); return; }
+    static double T[128], Z[8][128];
+    char line[1024];
+    int n = 0;
+    if (!fgets(line, sizeof line, f)) { fclose(f); return; }
+    while (n < 128 && fgets(line, sizeof line, f)) {
+        char *p = line;
+        T[n] = strtod(p, &p);
+        for (int k = 0; k < 7; k++) {
+            if (*p == ',') p++;
+            char *q;
+            Z[k][n] = strtod(p, &q);
+            if (q == p) Z[k][n] = NAN;
+            p = q;
+        }
+        n++;
+    }
+    fclose(f);
+    /* the data at its own points (every T of the file, inside the plot) */
+    double mT[64], mZ[64];
+    int mn = mm_load(getenv("MM_DATA") ? getenv("MM_DATA") : "validation/data/martin_moyce_1952.csv", mT, mZ, 64);
+    vseries s[7] = {{mT, mZ, mn > 0 ? mn : 0, 0x000000, 0, "MARTIN-MOYCE", 1},
+                    {T, Z[1], n, 0xfc9272, 0, "LIBMPM 12", 0},
+                    {T, Z[2], n, 0xef3b2c, 0, "LIBMPM 24", 0},
+                    {T, Z[3], n, 0x99000d, 0, "LIBMPM 48", 0},
+                    {T, Z[4], n, 0x9ecae1, 0, "TAICHI 12", 0},
+                    {T, Z[5], n, 0x4292c6, 0, "TAICHI 24", 0},
+                    {T, Z[6], n, 0x08306b, 0, "TAICHI 48", 0}};
+    png_lines("docs/accuracy/dam_break_front.png", "3 DAM BREAK: FRONT Z = X/A AGAINST T = T SQRT(2G/A)",
+              "T = T SQRT(2G/A)", "Z = X/A", s, 7, 0.0, 3.6, 0.5, 0.5, 5.0, 0.5);
+}
+
+/* res 12, 24, 48 of the test config (u[0..2]) and the peer (taichi rows) */
+static void dam_fronts_csv(run *u, int n) {
+    FILE *f = fopen("build/accuracy/dam_break_fronts.csv", "w");
+    if (!f) { perror("build/accuracy/dam_break_fronts.csv"); return; }
+    const run *col[6] = {&u[0], &u[1], &u[2], NULL, NULL, NULL};
+    for (int i = 0; i < n; i++)
+        if (!strcmp(u[i].code, "taichi"))
+            for (int k = 0; k < 3; k++)
+                if (u[i].c.res == u[k].c.res) col[3 + k] = &u[i];
+    double mT[64], mZ[64];
+    int mn = mm_load(getenv("MM_DATA") ? getenv("MM_DATA") : "validation/data/martin_moyce_1952.csv", mT, mZ, 64);
+    fprintf(f, "T,data,libmpm%d,libmpm%d,libmpm%d,taichi%d,taichi%d,taichi%d\n", u[0].c.res, u[1].c.res, u[2].c.res,
+            u[0].c.res, u[1].c.res, u[2].c.res);
+    for (int k = 0; k < u[0].r.nseries; k++) {
+        fprintf(f, "%.2f,%.4f", 0.05 * (k + 1), mn > 1 ? mm_interp(mT, mZ, mn, 0.05 * (k + 1)) : NAN);
+        for (int c = 0; c < 6; c++) {
+            if (col[c] && k < col[c]->r.nseries) fprintf(f, ",%.4f", col[c]->r.series[k]);
+            else fprintf(f, ",");
+        }
+        fprintf(f, "\n");
+    }
+    fclose(f);
+}
+
+/* max |Z - Z_ref| / Z_ref over T in [1, 3.5] */
+static double dam_diff(const vres *a, const vres *ref) {
+    double e = 0;
+    for (int k = 0; k < a->nseries && k < ref->nseries; k++) {
+        double T = 0.05 * (k + 1);
+        if (T < 1.0 - 1e-9 || T > 3.5 + 1e-9) continue;
+        e = fmax(e, fabs(a->series[k] - ref->series[k]) / ref->series[k]);
+    }
+    return e;
+}
+
+/* The Taichi peer, in this run: bench/peers.py --dam-break at the given
+ * resolutions, REPEATS timed runs each, THREADS threads; every run's dump is
+ * measured with dam_peer_load (the same dam_front and dam_metrics as
+ * libmpm's run). Appends one "taichi" row per resolution; returns the new n. */
+static int dam_peer(run *u, int n, const int *rs, int nr) {
+    const char *py = getenv("PEER_PY");
+    const char *dir = "build/accuracy/taichi";
+    if (!py || !*py) {
+        fprintf(stderr, "  dam break peer: skipped, Taichi not available (PEER_PY unset; make bench-peers installs Taichi "
+                        "into build/peers-venv, then make bench-accuracy and make bench-peers run it)\n");
+        return n;
+    }
+    mkdir(dir, 0777);
+    char path[512], cmd[2048], list[128] = "";
+    for (int k = 0; k < nr; k++) {
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s%d", k ? "," : "", rs[k]);
+        for (int q = 0; q < 16; q++) {
+            snprintf(path, sizeof path, "%s/dam_mpm88_res%d_run%d.bin", dir, rs[k], q);
+            remove(path); /* never measure a stale dump */
+        }
+    }
+    snprintf(cmd, sizeof cmd, "%s bench/peers.py --dam-break --threads %d --runs %d --res %s --out %s --tag mpm88", py,
+             THREADS, REPEATS, list, dir);
+    fprintf(stderr, "  dam break peer: %s\n", cmd);
+    double load = loadavg();
+    if (system(cmd) != 0) {
+        fprintf(stderr, "  dam break peer: bench/peers.py failed; no Taichi points\n");
+        return n;
+    }
+    for (int k = 0; k < nr && n < 64; k++) {
+        run t;
+        memset(&t, 0, sizeof t);
+        t.sweep = "taichi";
+        t.code = "taichi";
+        t.load = load;
+        double w[16];
+        static vres rr[16];
+        int got = 0;
+        for (int q = 0; q < REPEATS && q < 16; q++) {
+            vpeer h;
+            snprintf(path, sizeof path, "%s/dam_mpm88_res%d_run%d.bin", dir, rs[k], q);
+            if (dam_peer_load(path, &h, &rr[got])) { fprintf(stderr, "  dam break peer: cannot measure %s\n", path); continue; }
+            if (got == 0) {
+                t.c = val_cfg(h.res, (float)(sqrt(h.E) * h.dt / h.dx), (int)h.ppc, h.threads, V_REAL);
+                t.cfl = sqrt(h.E) * h.dt / h.dx; /* p_rho = 1: c = sqrt(E) */
+                t.ppc = h.ppc;
+                t.err_lo = t.err_hi = rr[0].err;
+            }
+            t.err_lo = fmin(t.err_lo, rr[got].err);
+            t.err_hi = fmax(t.err_hi, rr[got].err);
+            w[got] = rr[got].wall;
+            got++;
+        }
+        if (!got) continue;
+        /* Taichi's runs differ (random particle positions, float atomics): the
+         * point is the run of median error, with the range over the runs */
+        double e[16];
+        for (int q = 0; q < got; q++) e[q] = rr[q].err;
+        qsort(e, (size_t)got, sizeof e[0], cmpd);
+        for (int q = 0; q < got; q++) if (rr[q].err == e[(got - 1) / 2]) { t.r = rr[q]; break; }
+        qsort(w, (size_t)got, sizeof w[0], cmpd);
+        t.wall_med = w[got / 2];
+        t.wall_min = w[0];
+        t.wall_max = w[got - 1];
+        t.err = t.r.err;
+        fprintf(stderr, "  %-10s %-6s res %4d cfl %.2f ppc %5.3f: err %.4g (runs %.4g-%.4g)  wall %.3f s (min %.3f max %.3f) substeps %lld\n",
+                "dam_break", "taichi", t.c.res, t.cfl, t.ppc, t.err, t.err_lo, t.err_hi, t.wall_med, t.wall_min, t.wall_max,
+                t.r.substeps);
+        u[n++] = t;
+    }
+    return n;
+}
+
+/* Pareto front membership over all libmpm runs of a problem (metric -1:
+ * err, k >= 0: aux[k]; test_only: only the res, cfl and ppc sweeps) */
+static int in_set(const run *u, int test_only) {
+    return !strcmp(u->code, "libmpm") && (!test_only || !strcmp(u->sweep, "res") || !strcmp(u->sweep, "cfl") ||
+                                          !strcmp(u->sweep, "ppc"));
+}
+static double metric(const run *u, int m) { return m < 0 ? u->err : u->r.aux[m]; }
+static int on_front_m(run *u, int n, int i, int m, int test_only) {
+    double ei = metric(&u[i], m);
+    if (!isfinite(ei) || !in_set(&u[i], test_only)) return 0;
+    for (int j = 0; j < n; j++) {
+        double ej = metric(&u[j], m);
+        if (j != i && isfinite(ej) && in_set(&u[j], test_only) &&
+            ((u[j].wall_med <= u[i].wall_med && ej < ei) || (u[j].wall_med < u[i].wall_med && ej <= ei)))
             return 0;
+    }
     return 1;
+}
+static int on_front(run *u, int n, int i) { return on_front_m(u, n, i, -1, 0); }
+static int PARETO2 = -1; /* dam break: also the Pareto front of aux[PARETO2] over the test config's sweeps */
+
+static const char *pareto_cell(run *u, int n, int i) {
+    if (strcmp(u[i].code, "libmpm")) return "(peer)";
+    int a = on_front(u, n, i);
+    if (PARETO2 < 0) return a ? "yes" : "";
+    int b = on_front_m(u, n, i, PARETO2, 1);
+    return a && b ? "yes / yes" : a ? "yes / " : b ? "/ yes" : "";
 }
 
 static void table(const char *title, const char *errname, run *u, int n, const char *extra, int extra_idx) {
-    fprintf(tables, "\n### %s\n\n| sweep | res | CFL | ppc | %s | %s | wall median (s) | min-max (s) | substeps | particles | Pareto |\n"
-                    "|---|---|---|---|---|---|---|---|---|---|---|\n", title, errname, extra);
+    fprintf(tables, "\n### %s\n\n| sweep | res | CFL | ppc | %s | %s | wall median (s) | min-max (s) | substeps | particles | Pareto%s |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n", title, errname, extra,
+            PARETO2 >= 0 ? " (first metric / second)" : "");
     for (int i = 0; i < n; i++) {
         char ex[32];
         if (extra_idx >= 0) snprintf(ex, sizeof ex, "%.4g", u[i].r.aux[extra_idx]);
         else snprintf(ex, sizeof ex, "%.6g", u[i].r.value);
-        fprintf(tables, "| %s | %d | %.2f | %d | %.4g | %s | %.3f | %.3f-%.3f | %lld | %d | %s |\n", u[i].sweep, u[i].c.res,
-                (double)u[i].c.cfl, u[i].c.ppc, u[i].err, ex, u[i].wall_med, u[i].wall_min, u[i].wall_max, u[i].r.substeps,
-                u[i].r.particles, on_front(u, n, i) ? "yes" : "");
+        fprintf(tables, "| %s | %d | %.2f | %g | %.4g | %s | %.3f | %.3f-%.3f | %lld | %d | %s |\n",
+                strcmp(u[i].code, "libmpm") ? "**taichi mpm88**" : u[i].sweep, u[i].c.res, u[i].cfl, u[i].ppc, u[i].err, ex,
+                u[i].wall_med, u[i].wall_min, u[i].wall_max, u[i].r.substeps, u[i].r.particles,
+                pareto_cell(u, n, i));
     }
     fflush(tables);
+}
+
+/* the problem's negative control at its test configuration (one run); the
+ * bands themselves are checked by make test-accuracy (validation/test_accuracy.c) */
+static void control_line(const char *what, const char *band, vres (*f)(vcfg), int res, int ppc, double real_err) {
+    vres r = f(val_cfg(res, 0.5f, ppc, THREADS, V_CONTROL));
+    double e = r.err;
+    fprintf(stderr, "  control %s: %.4g\n", what, e);
+    fprintf(tables, "\nNegative control (%s; %d cells, CFL 0.5, %d ppc, one run): error %.4g against %.4g for the test "
+                    "configuration; band of make test-accuracy: %s.\n", what, res, ppc, e, real_err, band);
 }
 
 #define SWEEP(arr, n, name, f, base_res, base_cfl, base_ppc, RES, CFL, PPC, variant)                              \
@@ -129,13 +369,13 @@ static void table(const char *title, const char *errname, run *u, int n, const c
 /* --replot: redraw the PNGs under docs/accuracy from the CSVs under build/accuracy (no runs) */
 static const char *PN[6] = {"free_fall", "hydrostatic", "dam_break", "bar", "sand", "disks"};
 static const char *PT[6] = {"1 FREE FALL: REL. ERROR VS CLOSED FORM", "2 HYDROSTATIC COLUMN: BASE PRESSURE ERROR",
-                            "3 DAM BREAK: FRONT VS FINEST RUN (48 CELLS/A)", "4 ELASTIC BAR: PERIOD ERROR VS 4L/C",
+                            "", "4 ELASTIC BAR: PERIOD ERROR VS 4L/C",
                             "5 SAND: |ANGLE OF REPOSE - FRICTION ANGLE|", "6 COLLIDING DISKS: MOMENTUM DRIFT"};
-static const char *PY[6] = {"REL. ERROR", "REL. ERROR OF P_BASE", "MAX REL. DIFF. OF Z", "REL. ERROR OF PERIOD",
+static const char *PY[6] = {"REL. ERROR", "REL. ERROR OF P_BASE", "", "REL. ERROR OF PERIOD",
                             "ERROR (DEGREES)", "MAX |P| / |P_DISK|"};
 static int replot(void) {
     static run u[64];
-    static char sweeps[64][8];
+    static char sweeps[64][8], codes[64][8];
     for (int p = 0; p < 6; p++) {
         char path[256], line[1024];
         snprintf(path, sizeof path, "build/accuracy/%s.csv", PN[p]);
@@ -144,23 +384,31 @@ static int replot(void) {
         int n = 0;
         if (!fgets(line, sizeof line, f)) { fclose(f); continue; }
         while (n < 64 && fgets(line, sizeof line, f)) {
-            /* problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,a0,a1,a2,a3,wall_median,... */
-            char *tok[20];
+            /* problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,a0,a1,a2,a3,wall_median,wall_min,wall_max,
+             * substeps,particles,code,... */
+            char *tok[24];
             int k = 0;
-            for (char *t = strtok(line, ","); t && k < 20; t = strtok(NULL, ",")) tok[k++] = t;
+            for (char *t = strtok(line, ","); t && k < 24; t = strtok(NULL, ",")) tok[k++] = t;
             if (k < 15) continue;
             memset(&u[n], 0, sizeof u[n]);
             snprintf(sweeps[n], sizeof sweeps[n], "%s", tok[1]);
+            snprintf(codes[n], sizeof codes[n], "%s", k > 19 ? tok[19] : "libmpm");
             u[n].sweep = sweeps[n];
+            u[n].code = codes[n];
             u[n].c.res = atoi(tok[2]);
-            u[n].c.cfl = (float)atof(tok[3]);
-            u[n].c.ppc = atoi(tok[4]);
+            u[n].cfl = strtod(tok[3], NULL);
+            u[n].ppc = strtod(tok[4], NULL);
             u[n].err = strtod(tok[9], NULL);
+            for (int q = 0; q < 4; q++) u[n].r.aux[q] = strtod(tok[10 + q], NULL);
             u[n].wall_med = strtod(tok[14], NULL);
             n++;
         }
         fclose(f);
-        plot(PN[p], PT[p], PY[p], u, n);
+        if (p == 2) {
+            dam_plots(u, n);
+            dam_front_plot();
+        } else
+            plot(PN[p], PT[p], PY[p], u, n);
         fprintf(stderr, "replotted %s (%d runs)\n", PN[p], n);
     }
     return 0;
@@ -169,6 +417,9 @@ static int replot(void) {
 int main(int argc, char **argv) {
     if (getenv("REPEATS")) REPEATS = atoi(getenv("REPEATS"));
     if (REPEATS < 1 || REPEATS > 15) REPEATS = 3;
+    if (REPEATS < 3)
+        fprintf(stderr, "bench_accuracy: REPEATS=%d: issue 5 asks for the median of at least 3 runs; these timings are not that\n",
+                REPEATS);
     if (getenv("VAL_THREADS")) THREADS = atoi(getenv("VAL_THREADS"));
     if (argc > 1 && !strcmp(argv[1], "--replot")) return replot();
     const char *only = argc > 1 ? argv[1] : NULL;
@@ -187,6 +438,7 @@ int main(int argc, char **argv) {
         write_csv("free_fall", u, n, "aux0,aux1,aux2,aux3");
         plot("free_fall", "1 FREE FALL: REL. ERROR VS CLOSED FORM", "REL. ERROR", u, n);
         table("1. Free fall (relative error of the displacement vs the discrete closed form)", "rel. error", u, n, "dy (m)", -1);
+        control_line("gravity off", "<= 1e-5", p1_free_fall, 64, 4, u[1].err);
     }
     if (!only || !strcmp(only, "hydrostatic")) {
         fprintf(stderr, "[2/6] hydrostatic column\n");
@@ -201,31 +453,86 @@ int main(int argc, char **argv) {
             fprintf(tables, " %d->%d cells: %.2f;", u[i].c.res, u[i + 1].c.res,
                     log(u[i].err / u[i + 1].err) / log((double)u[i + 1].c.res / u[i].c.res));
         fprintf(tables, " overall 10->80: %.2f\n", log(u[0].err / u[3].err) / log(8.0));
+        control_line("gravity off", "<= 0.02", p2_hydrostatic, 20, 4, u[1].err);
     }
     if (!only || !strcmp(only, "dam_break")) {
         fprintf(stderr, "[3/6] dam break\n");
         n = 0;
         SWEEP(u, n, "dam_break", p3_dam_break, 24, 0.5f, 4, L(12, 24, 48), L(0.25f, 0.75f, 0.9f), L(2, 9), V_REAL);
-        /* the plotted error: against the finest run (self-convergence), max over T in [1, 3.5] */
-        run ref = u[2];
+        /* released at J = 1 like mpm88 (no settling phase: the same simulated
+         * span as the peer's runs, so the like-for-like timing) */
+        int rs[3] = {12, 24, 48};
+        int j1 = n;
+        for (int k = 0; k < 3; k++) u[n++] = do_run("dam_break", p3_dam_break, "j1", rs[k], 0.5f, 4, V_ALT1);
+        /* the Taichi peer, in this same run */
+        int tp = n;
+        n = dam_peer(u, n, rs, 3);
+        /* aux[1]: the difference to the finest run of the same code and start
+         * (self-convergence); err: the error against Martin & Moyce */
+        const run *ref_t = NULL;
+        for (int i = tp; i < n; i++) if (u[i].c.res == 48) ref_t = &u[i];
+        vres lib48 = u[2].r, j148 = u[j1 + 2].r;
         for (int i = 0; i < n; i++) {
-            double e = 0;
-            for (int k = 0; k < u[i].r.nseries && k < ref.r.nseries; k++) {
-                double T = 0.05 * (k + 1);
-                if (T < 1.0 - 1e-9 || T > 3.5 + 1e-9) continue;
-                e = fmax(e, fabs(u[i].r.series[k] - ref.r.series[k]) / ref.r.series[k]);
-            }
-            u[i].r.aux[1] = u[i].r.err; /* keep the error against the experiment */
-            u[i].err = (i == 2) ? NAN : e;
+            const vres *ref = i < j1 ? &lib48 : i < tp ? &j148 : ref_t ? &ref_t->r : NULL;
+            u[i].r.aux[1] = ref ? dam_diff(&u[i].r, ref) : NAN;
+            if ((i == 2 || i == j1 + 2 || &u[i] == ref_t)) u[i].r.aux[1] = NAN; /* the reference itself */
         }
-        write_csv("dam_break", u, n, "slope,err_vs_experiment,best_shift,err_after_shift");
-        plot("dam_break", "3 DAM BREAK: FRONT VS FINEST RUN (48 CELLS/A)", "MAX REL. DIFF. OF Z", u, n);
-        table("3. Dam break (error: max |Z - Z_48|/Z_48 over T in [1,3.5] against the 48-cell run; "
-              "next column: max error against Martin & Moyce)", "vs 48 cells", u, n, "vs experiment", 1);
+        write_csv("dam_break", u, n, "slope,diff_vs_finest_same_code,best_shift,err_after_shift");
+        dam_fronts_csv(u, n);
+        dam_plots(u, n);
+        dam_front_plot();
+        PARETO2 = 1;
+        table("3. Dam break (error: max |Z - Z_data|/Z_data against Martin & Moyce over T in [1,3.5]; next column: "
+              "max |Z - Z_48|/Z_48 against the 48-cell run of the same code and start; Pareto: over all libmpm runs "
+              "against the data / over the test configuration's sweeps against its 48-cell run)",
+              "vs experiment", u, n, "vs 48 cells", 1);
+        PARETO2 = -1;
         fprintf(tables, "\n| sweep | res | CFL | ppc | max err vs data | dZ/dT (T 2-3.5) | data dZ/dT | best shift dT | err after shift |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int i = 0; i < n; i++)
-            fprintf(tables, "| %s | %d | %.2f | %d | %.4f | %.3f | %.3f | %.2f | %.4f |\n", u[i].sweep, u[i].c.res, (double)u[i].c.cfl,
-                    u[i].c.ppc, u[i].r.aux[1], u[i].r.aux[0], 1.372, u[i].r.aux[2], u[i].r.aux[3]);
+            fprintf(tables, "| %s | %d | %.2f | %g | %.4f | %.3f | %.3f | %.2f | %.4f |\n",
+                    strcmp(u[i].code, "libmpm") ? "**taichi mpm88**" : u[i].sweep, u[i].c.res, u[i].cfl, u[i].ppc, u[i].err,
+                    u[i].r.aux[0], 1.372, u[i].r.aux[2], u[i].r.aux[3]);
+        /* the peer comparison: the same resolutions, the same run */
+        fprintf(tables, "\n#### Dam break against its Taichi peer (mpm88's scheme), the same run, %d threads, median of %d runs\n\n",
+                THREADS, REPEATS);
+        if (n == tp)
+            fprintf(tables, "Taichi peer not run (Taichi not installed in build/peers-venv: `make bench-peers` installs it).\n");
+        else {
+            fprintf(tables, "| cells over a | libmpm test config: wall (s) / err | libmpm released at J=1: wall (s) / err | "
+                            "Taichi mpm88: wall (s) min-max / err (range over runs) | Taichi dZ/dT, shift, err after shift | "
+                            "Taichi wall / libmpm J=1 wall | M particle-substeps/s: libmpm J=1 / Taichi |\n|---|---|---|---|---|---|---|\n");
+            for (int k = 0; k < 3; k++) {
+                const run *t = NULL;
+                for (int i = tp; i < n; i++) if (u[i].c.res == rs[k]) t = &u[i];
+                if (!t) continue;
+                fprintf(tables, "| %d | %.3f / %.4f | %.3f / %.4f | %.3f %.3f-%.3f / %.4f (%.4f-%.4f) | %.3f, %.2f, %.4f | %.2f | %.2f / %.2f |\n",
+                        rs[k], u[k].wall_med, u[k].err, u[j1 + k].wall_med, u[j1 + k].err, t->wall_med, t->wall_min,
+                        t->wall_max, t->err, t->err_lo, t->err_hi, t->r.aux[0], t->r.aux[2], t->r.aux[3],
+                        t->wall_med / u[j1 + k].wall_med,
+                        1e-6 * (double)u[j1 + k].r.particles * (double)u[j1 + k].r.substeps / u[j1 + k].wall_med,
+                        1e-6 * (double)t->r.particles * (double)t->r.substeps / t->wall_med);
+            }
+            fprintf(tables, "\nLog-log slope of the error against wall time (d ln err / d ln wall), 12->24 and 24->48 cells:");
+            const char *nm[3] = {"libmpm test config", "libmpm J=1", "Taichi mpm88"};
+            for (int c = 0; c < 3; c++) {
+                const run *q[3] = {NULL, NULL, NULL};
+                for (int k = 0; k < 3; k++)
+                    for (int i = 0; i < n; i++)
+                        if (u[i].c.res == rs[k] && ((c == 0 && i < 3) || (c == 1 && i >= j1 && i < tp) || (c == 2 && i >= tp)))
+                            q[k] = &u[i];
+                if (!q[0] || !q[1] || !q[2]) continue;
+                fprintf(tables, " %s %.2f, %.2f;", nm[c], log(q[1]->err / q[0]->err) / log(q[1]->wall_med / q[0]->wall_med),
+                        log(q[2]->err / q[1]->err) / log(q[2]->wall_med / q[1]->wall_med));
+            }
+            fprintf(tables, " (positive: more time, a finer grid, moves the front further from the data). The peer's point "
+                            "is its run of median error (its runs differ: random particle positions, float atomics). "
+                            "The peer's CFL column is its sound-speed "
+                            "CFL c dt/dx (c = sqrt(E/p_rho) = 20); its particles are uniform random at mpm88's density "
+                            "(3.125 per cell); its wall time covers the particle reset, every substep and the per-frame copy "
+                            "of x and J to the host, after a warm-up that compiles the kernels. libmpm's test-config times "
+                            "include the 0.32 s settling phase behind the gate; the J=1 runs are the like-for-like timing. "
+                            "Load average when the peer started: %.2f.\n", u[tp].load);
+        }
         /* the investigation variants at 24 cells */
         const char *vn[] = {"hydrostatic start behind a gate (the test config)", "gravity g/4 (control)",
                             "released at J = 1 (mpm88-like)", "K x 10 (c = 45 m/s)", "floor friction 0.1",
@@ -238,13 +545,21 @@ int main(int argc, char **argv) {
             fprintf(tables, "| %s | %.4f | %.3f | %.2f | %.4f | %.3f / %.3f |\n", vn[v], r.err, r.aux[0], r.aux[2], r.aux[3],
                     r.series[23], 1.461);
         }
-        fprintf(tables, "\n#### Front Z(T), test config, against the data\n\n| T | data | 12 cells | 24 cells | 48 cells |\n|---|---|---|---|---|\n");
+        fprintf(tables, "\n#### Front Z(T), test config and Taichi peer, against the data\n\n"
+                        "| T | data | libmpm 12 | libmpm 24 | libmpm 48 | Taichi 12 | Taichi 24 | Taichi 48 |\n|---|---|---|---|---|---|---|---|\n");
         double mT[64], mZ[64];
         int mn = mm_load(getenv("MM_DATA") ? getenv("MM_DATA") : "validation/data/martin_moyce_1952.csv", mT, mZ, 64);
         for (int k = 9; k < u[0].r.nseries && k < 72; k += 5) {
             double T = 0.05 * (k + 1);
-            fprintf(tables, "| %.2f | %.3f | %.3f | %.3f | %.3f |\n", T, mn > 1 ? mm_interp(mT, mZ, mn, T) : NAN, u[0].r.series[k],
+            fprintf(tables, "| %.2f | %.3f | %.3f | %.3f | %.3f |", T, mn > 1 ? mm_interp(mT, mZ, mn, T) : NAN, u[0].r.series[k],
                     u[1].r.series[k], u[2].r.series[k]);
+            for (int q = 0; q < 3; q++) {
+                const run *t = NULL;
+                for (int i = tp; i < n; i++) if (u[i].c.res == rs[q]) t = &u[i];
+                if (t && k < t->r.nseries) fprintf(tables, " %.3f |", t->r.series[k]);
+                else fprintf(tables, " - |");
+            }
+            fprintf(tables, "\n");
         }
     }
     if (!only || !strcmp(only, "bar")) {
@@ -258,6 +573,7 @@ int main(int argc, char **argv) {
         vres j = p4_bar(val_cfg(64, 0.5f, 4, THREADS, V_ALT1));
         fprintf(tables, "\nWith the library's jittered fill instead of a lattice (64 cells, CFL 0.5, 4 ppc): period error %.4f, decay/period %.4f\n",
                 j.err, j.aux[0]);
+        control_line("E 4% too high", "<= 0.01", p4_bar, 64, 4, u[2].err);
     }
     if (!only || !strcmp(only, "sand")) {
         fprintf(stderr, "[5/6] sand pile\n");
@@ -271,6 +587,7 @@ int main(int argc, char **argv) {
         vres f40 = p5_sand(val_cfg(128, 0.5f, 4, THREADS, V_ALT2));
         fprintf(tables, "\nColumn collapse (0.2 m square column, 128 cells/m): slope %.2f deg. Slow pour with friction angle 40: %.2f deg.\n",
                 cpl.value, f40.value);
+        control_line("frictionless floor; error in degrees", "within 3 deg", p5_sand, 128, 4, u[1].err);
     }
     if (!only || !strcmp(only, "disks")) {
         fprintf(stderr, "[6/6] colliding disks\n");
@@ -280,6 +597,7 @@ int main(int argc, char **argv) {
         plot("disks", "6 COLLIDING DISKS: MOMENTUM DRIFT", "MAX |P| / |P_DISK|", u, n);
         table("6. Colliding jelly disks (max |total momentum| / one disk's momentum; KE after / before)", "momentum drift", u, n,
               "KE after/before", 0);
+        control_line("gravity on", "none yet (sweep only; a band of 1e-5 would separate the two)", p6_disks, 64, 4, u[1].err);
     }
     fclose(tables);
     fprintf(stderr, "wrote build/accuracy/*.csv, docs/accuracy/*.png, docs/accuracy/tables.md\n");

@@ -268,3 +268,62 @@ int png_loglog(const char *path, const char *title, const char *xlab, const char
     free(c.p); free(fx); free(fy);
     return st;
 }
+
+int png_lines(const char *path, const char *title, const char *xlab, const char *ylab, const vseries *s, int ns,
+              double x0, double x1, double xt, double y0, double y1, double yt) {
+    const int W = 720, H = 480, L = 60, R = 190, T = 40, B = 60;
+    canvas c = {calloc((size_t)W * H * 3, 1), W, H};
+    memset(c.p, 255, (size_t)W * H * 3);
+#define LX(v) (L + (int)lround(((v) - x0) / (x1 - x0) * (W - L - R)))
+#define LY(v) (H - B - (int)lround(((v) - y0) / (y1 - y0) * (H - T - B)))
+    char lab[32];
+    for (int k = 0; x0 + k * xt <= x1 + 1e-9; k++) {
+        double v = x0 + k * xt;
+        line(&c, LX(v), T, LX(v), H - B, 0xdddddd, 1);
+        snprintf(lab, sizeof lab, "%.1f", v);
+        text(&c, LX(v) - 3 * (int)strlen(lab), H - B + 8, lab, 0, 0);
+    }
+    for (int k = 0; y0 + k * yt <= y1 + 1e-9; k++) {
+        double v = y0 + k * yt;
+        line(&c, L, LY(v), W - R, LY(v), 0xdddddd, 1);
+        snprintf(lab, sizeof lab, "%.1f", v);
+        text(&c, L - 8 - 6 * (int)strlen(lab), LY(v) - 3, lab, 0, 0);
+    }
+    line(&c, L, T, L, H - B, 0, 1); line(&c, L, H - B, W - R, H - B, 0, 1);
+    line(&c, W - R, T, W - R, H - B, 0, 1); line(&c, L, T, W - R, T, 0, 1);
+    text(&c, L, 14, title, 0, 0);
+    text(&c, L + (W - L - R) / 2 - 3 * (int)strlen(xlab), H - 24, xlab, 0, 0);
+    text(&c, 12, T + (H - T - B) / 2 + 3 * (int)strlen(ylab), ylab, 0, 1);
+    for (int k = 0; k < ns; k++) {
+        int seg = 0;
+        for (int i = 0; i < s[k].n; i++) {
+            double x = s[k].x[i], y = s[k].y[i];
+            if (!(isfinite(x) && isfinite(y)) || x < x0 || x > x1 || y < y0 || y > y1) continue;
+            int X = LX(x), Y = LY(y);
+            if (s[k].style == 1) {
+                for (int a = -5; a <= 5; a++)
+                    for (int b = -5; b <= 5; b++)
+                        if (a * a + b * b >= 12 && a * a + b * b <= 25) px(&c, X + a, Y + b, s[k].rgb);
+                continue;
+            }
+            if (i > 0 && isfinite(s[k].x[i - 1]) && isfinite(s[k].y[i - 1]) && s[k].y[i - 1] >= y0 && s[k].y[i - 1] <= y1 &&
+                s[k].x[i - 1] >= x0 && (s[k].style != 2 || (seg++ & 1) == 0))
+                line(&c, LX(s[k].x[i - 1]), LY(s[k].y[i - 1]), X, Y, s[k].rgb, 1);
+        }
+        int ly = T + 10 + 16 * k;
+        if (s[k].style == 1) {
+            for (int a = -5; a <= 5; a++)
+                for (int b = -5; b <= 5; b++)
+                    if (a * a + b * b >= 12 && a * a + b * b <= 25) px(&c, W - R + 16 + a, ly + 3 + b, s[k].rgb);
+        } else {
+            line(&c, W - R + 8, ly + 3, W - R + 14, ly + 3, s[k].rgb, 2);
+            if (s[k].style != 2) line(&c, W - R + 14, ly + 3, W - R + 22, ly + 3, s[k].rgb, 2);
+        }
+        text(&c, W - R + 28, ly, s[k].label, 0, 0);
+    }
+#undef LX
+#undef LY
+    int st = png_write(path, c.p, W, H);
+    free(c.p);
+    return st;
+}

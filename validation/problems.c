@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdint.h>
 #include <time.h>
 
 #ifndef M_PI
@@ -118,14 +119,15 @@ vres p1_free_fall(vcfg c) {
 
 /* ===================================================================== 2 ===
  * Hydrostatic water column of height H on a slip floor between slip walls.
- * The fluid's Kirchhoff stress is tau = K J (J-1) I (materials.c), so its
- * Cauchy pressure is exactly p = -tau/J = -K (J - 1). After the column has
+ * The fluid's Kirchhoff stress is tau = K (J - 1) I (mpm__fluid_tau), so its
+ * Cauchy pressure is exactly p = -tau/J = K (1/J - 1). After the column has
  * settled (a viscous settling phase, then the time average over a window),
  * the base pressure is the least-squares line p(y) through the particles of
  * the lowest quarter of the column, evaluated at the floor. Exact: the weight
  * per width, rho g H. aux[0] = rms profile error against the exact weakly
- * compressible profile p = K (1 - sqrt(1 - 2 rho g (y_s - y)/K)), relative to
- * rho g H. Control: gravity off. */
+ * compressible profile p = K (exp(rho0 g (y_s - y)/K) - 1) (dp/dy = -rho g with
+ * rho = rho0 (1 + p/K)), relative to rho g H; the surface y_s sits at
+ * (K/(rho0 g)) ln(1 + rho0 g H/K) above the floor. Control: gravity off. */
 vres p2_hydrostatic(vcfg c) {
     vres r = res_init();
     const double H = 0.4, W = 0.2;
@@ -169,7 +171,7 @@ vres p2_hydrostatic(vcfg c) {
     for (double t = 0; t < hold - 1e-9 && !fail; t += frame) fail = step(w, (float)frame, &r);
     double pb_sum = 0, prof_sum = 0;
     int samples = 0;
-    double ys = dx + Hm * (1.0 - rho * g * Hm / (2.0 * K));
+    double ys = dx + K / (rho * g) * log1p(rho * g * Hm / K);
     for (double t = 0; t < window - 1e-9 && !fail; t += frame) {
         fail = step(w, (float)frame, &r);
         mpm_particles_get_positions(w, xy, np);
@@ -178,8 +180,8 @@ vres p2_hydrostatic(vcfg c) {
          * compressible profile is slightly convex), evaluated at the floor */
         double S[5] = {0}, Sp[3] = {0}, pr = 0;
         for (int i = 0; i < np; i++) {
-            double y = xy[2 * i + 1] - dx, p = -K * ((double)J[i] - 1.0);
-            double pe = (ys > y + dx) ? K * (1.0 - sqrt(fmax(0.0, 1.0 - 2.0 * rho * g * (ys - y - dx) / K))) : 0.0;
+            double y = xy[2 * i + 1] - dx, p = K * (1.0 / (double)J[i] - 1.0);
+            double pe = (ys > y + dx) ? K * expm1(rho * g * (ys - y - dx) / K) : 0.0;
             pr += (p - pe) * (p - pe);
             double yk = 1;
             for (int q = 0; q < 5; q++) { S[q] += yk; if (q < 3) Sp[q] += yk * p; yk *= y; }
@@ -258,7 +260,9 @@ static const char *mm_path(void) {
     return p ? p : "validation/data/martin_moyce_1952.csv";
 }
 
-static double front(const float *xy, const float *J, int np, double vol0, double dx, double a, double xwall) {
+/* The front of the continuous layer (see the comment above): shared by
+ * libmpm's run and the Taichi peer's dumps (dam_peer_load). */
+double dam_front(const float *xy, const float *J, int np, double vol0, double dx, double a, double xwall) {
     double bw = 0.5 * dx;
     int nb = 4096;
     static double area[4096], xmax[4096];
@@ -276,6 +280,45 @@ static double front(const float *xy, const float *J, int np, double vol0, double
         f = xmax[b];
     }
     return f - xwall;
+}
+
+/* The metrics of a front series Zs at T = dT (k + 1), k < ns: see above. */
+int dam_metrics(const double *Zs, int ns, double dT, vres *r) {
+    if (!mmN) mmN = mm_load(mm_path(), mmT, mmZ, 64);
+    if (mmN < 4) { fprintf(stderr, "cannot read %s\n", mm_path()); return -1; }
+    double emax = 0, s1 = 0, st = 0, stt = 0, sz = 0, stz = 0, sd = 0, std_ = 0;
+    for (int k = 0; k < ns; k++) {
+        double T = dT * (k + 1), Zd = mm_interp(mmT, mmZ, mmN, T);
+        if (T >= 1.0 - 1e-9 && T <= 3.5 + 1e-9) {
+            double e = fabs(Zs[k] - Zd) / Zd;
+            if (e > emax) { emax = e; r->value = Zs[k]; r->exact = Zd; }
+        }
+        if (T >= 2.0 - 1e-9 && T <= 3.5 + 1e-9) {
+            s1 += 1; st += T; stt += T * T; sz += Zs[k]; stz += T * Zs[k]; sd += Zd; std_ += T * Zd;
+        }
+    }
+    double den = s1 * stt - st * st;
+    r->aux[0] = (s1 * stz - st * sz) / den;
+    r->aux[1] = (s1 * std_ - st * sd) / den;
+    /* best time shift: Z_sim(T) ~ Z_data(T + shift) */
+    double best = 1e9, bshift = 0;
+    for (double sh = -1.0; sh <= 1.0 + 1e-9; sh += 0.01) {
+        double em = 0;
+        for (int k = 0; k < ns; k++) {
+            double T = dT * (k + 1);
+            if (T < 1.0 - 1e-9 || T > 3.5 + 1e-9) continue;
+            double Zd = mm_interp(mmT, mmZ, mmN, T + sh);
+            double e = fabs(Zs[k] - Zd) / Zd;
+            if (e > em) em = e;
+        }
+        if (em < best) { best = em; bshift = sh; }
+    }
+    r->aux[2] = bshift;
+    r->aux[3] = best;
+    r->nseries = ns < 128 ? ns : 128;
+    for (int k = 0; k < r->nseries; k++) r->series[k] = Zs[k];
+    r->err = emax;
+    return 0;
 }
 
 vres p3_dam_break(vcfg c) {
@@ -325,55 +368,86 @@ vres p3_dam_break(vcfg c) {
     double tscale = sqrt(2 * g / a); /* T = t tscale */
     double Tend = 3.6, dT = 0.05;
     int nfr = (int)lround(Tend / dT);
-    double Ts[128], Zs[128];
+    double Ts[128], Zs[128] = {0};
     int ns = 0;
     for (int k = 1; k <= nfr && !fail; k++) {
         fail = step(w, (float)(dT / tscale), &r);
         mpm_particles_get_positions(w, xy, np);
         mpm_particles_get_j(w, J, np);
         Ts[ns] = k * dT;
-        Zs[ns] = front(xy, J, np, vol0, dx, a, xw) / a;
+        Zs[ns] = dam_front(xy, J, np, vol0, dx, a, xw) / a;
         if (c.verbose) fprintf(stderr, "T %.3f Z %.4f data %.4f\n", Ts[ns], Zs[ns], mm_interp(mmT, mmZ, mmN, Ts[ns]));
         ns++;
     }
-    /* metrics */
-    double emax = 0, s1 = 0, st = 0, stt = 0, sz = 0, stz = 0, sd = 0, std_ = 0;
-    for (int k = 0; k < ns; k++) {
-        double T = Ts[k], Zd = mm_interp(mmT, mmZ, mmN, T);
-        if (T >= 1.0 - 1e-9 && T <= 3.5 + 1e-9) {
-            double e = fabs(Zs[k] - Zd) / Zd;
-            if (e > emax) { emax = e; r.value = Zs[k]; r.exact = Zd; }
-        }
-        if (T >= 2.0 - 1e-9 && T <= 3.5 + 1e-9) {
-            s1 += 1; st += T; stt += T * T; sz += Zs[k]; stz += T * Zs[k]; sd += Zd; std_ += T * Zd;
-        }
-    }
-    double den = s1 * stt - st * st;
-    r.aux[0] = (s1 * stz - st * sz) / den;
-    r.aux[1] = (s1 * std_ - st * sd) / den;
-    /* best time shift: Z_sim(T) ~ Z_data(T + shift) */
-    double best = 1e9, bshift = 0;
-    for (double sh = -1.0; sh <= 1.0 + 1e-9; sh += 0.01) {
-        double em = 0;
-        for (int k = 0; k < ns; k++) {
-            double T = Ts[k];
-            if (T < 1.0 - 1e-9 || T > 3.5 + 1e-9) continue;
-            double Zd = mm_interp(mmT, mmZ, mmN, T + sh);
-            double e = fabs(Zs[k] - Zd) / Zd;
-            if (e > em) em = e;
-        }
-        if (em < best) { best = em; bshift = sh; }
-    }
-    r.aux[2] = bshift;
-    r.nseries = ns;
-    for (int k = 0; k < ns; k++) r.series[k] = Zs[k];
-    r.aux[3] = best;
-    r.err = emax;
+    if (dam_metrics(Zs, ns, dT, &r)) fail = 1;
     r.ok = !fail && ns == nfr;
     if (!r.ok) r.err = INFINITY;
     free(xy); free(J);
     finish(w, &r, t0);
     return r;
+}
+
+/* The Taichi peer's dam break (bench/peers.py --dam-break): read one dump
+ * of particle positions and J at T = dT (k + 1) and measure it with the same
+ * dam_front and dam_metrics as libmpm's run; the wall time is the peer's own
+ * (its header). Returns 0 on success. */
+static unsigned long long rd_le(const unsigned char *p, int n) {
+    unsigned long long v = 0;
+    for (int k = n - 1; k >= 0; k--) v = (v << 8) | p[k];
+    return v;
+}
+static double rd_f64(const unsigned char *p) {
+    unsigned long long u = rd_le(p, 8);
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+int dam_peer_stride = 1;
+int dam_peer_load(const char *path, vpeer *h, vres *r) {
+    *r = res_init();
+    memset(h, 0, sizeof *h);
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    unsigned char hd[8 + 6 * 4 + 11 * 8];
+    if (fread(hd, 1, sizeof hd, f) != sizeof hd || memcmp(hd, "TIDAM01", 8) != 0) {
+        fprintf(stderr, "%s: not a dam-break dump\n", path);
+        fclose(f);
+        return -1;
+    }
+    int iv[6];
+    double dv[11];
+    for (int k = 0; k < 6; k++) iv[k] = (int)(int32_t)(uint32_t)rd_le(hd + 8 + 4 * k, 4);
+    for (int k = 0; k < 11; k++) dv[k] = rd_f64(hd + 32 + 8 * k);
+    h->res = iv[0]; h->particles = iv[1]; h->frames = iv[2]; h->substeps = iv[3]; h->threads = iv[4]; h->run = iv[5];
+    h->a = dv[0]; h->dx = dv[1]; h->xwall = dv[2]; h->vol0 = dv[3]; h->g = dv[4]; h->dT = dv[5];
+    h->wall = dv[6]; h->load = dv[7]; h->E = dv[8]; h->ppc = dv[9]; h->dt = dv[10];
+    int np = h->particles, nf = h->frames;
+    if (np <= 0 || nf <= 0 || nf > 128 || !(h->a > 0) || !(h->dx > 0)) { fclose(f); return -1; }
+    float *xy = malloc(sizeof(float) * 3 * (size_t)np), *J = xy + 2 * (size_t)np;
+    unsigned char *raw = malloc(12 * (size_t)np);
+    double Zs[128];
+    int ns = 0;
+    for (int k = 0; k < nf; k++) {
+        if (fread(raw, 1, 12 * (size_t)np, f) != 12 * (size_t)np) break;
+        for (size_t i = 0; i < 3 * (size_t)np; i++) {
+            uint32_t u = (uint32_t)rd_le(raw + 4 * i, 4);
+            memcpy(&xy[i], &u, sizeof u); /* xy then J, contiguous */
+        }
+        int m = np, st = dam_peer_stride > 1 ? dam_peer_stride : 1;
+        if (st > 1) { /* investigation: every st-th particle, each standing for st particles' area */
+            m = 0;
+            for (int i = 0; i < np; i += st) { xy[2 * m] = xy[2 * i]; xy[2 * m + 1] = xy[2 * i + 1]; J[m] = J[i]; m++; }
+        }
+        Zs[ns++] = dam_front(xy, J, m, h->vol0 * np / m, h->dx, h->a, h->xwall) / h->a;
+    }
+    fclose(f);
+    free(xy); free(raw);
+    if (ns != nf || dam_metrics(Zs, ns, h->dT, r)) { r->err = INFINITY; return -1; }
+    r->ok = 1;
+    r->wall = h->wall;
+    r->substeps = h->substeps;
+    r->particles = np;
+    return 0;
 }
 
 /* ===================================================================== 4 ===
@@ -400,6 +474,8 @@ vres p4_bar(vcfg c) {
     d.gravity[1] = 0.0f;
     d.boundary = MPM_BOUNDARY_STICKY;
     d.capacity = (c.res + 2) * (hc + 2) * (c.ppc + 8);
+    /* no 1 ms cap: the CFL number (within the sampling frame P/300) sets the substep, so the CFL sweep sweeps */
+    d.max_substep = (float)(P / 300.0);
     mpmMaterialDef m = mpm_material_jelly();
     m.youngs_modulus = (float)(c.variant == V_CONTROL ? 1.04 * E : E);
     m.poisson_ratio = 0.0f;
@@ -598,7 +674,9 @@ vres p5_sand(vcfg c) {
  * hold exactly equal mass, so the change, not the total, is measured);
  * aux[0] = kinetic energy at 0.2 s / initial (the strain energy is not
  * exposed by the API: after separation it is the vibration energy left in
- * the disks); aux[2] = the smallest KE during contact / initial. */
+ * the disks); aux[2] = the smallest KE during contact / initial.
+ * Control: gravity on (an external force: the system's momentum is not
+ * conserved, so the drift must be far out of any conservation band). */
 vres p6_disks(vcfg c) {
     vres r = res_init();
     const double Lx = 1.0;
@@ -608,7 +686,7 @@ vres p6_disks(vcfg c) {
     d.grid_width = d.grid_height = c.res;
     d.cfl = c.cfl;
     d.threads = c.threads;
-    d.gravity[1] = 0.0f;
+    d.gravity[1] = c.variant == V_CONTROL ? -9.81f : 0.0f;
     d.capacity = c.res * c.res * c.ppc;
     mpmWorld *w = make(&d);
     if (!w) return r;

@@ -50,6 +50,16 @@ vres p4_bar(vcfg c);
 vres p5_sand(vcfg c);
 vres p6_disks(vcfg c);
 
+/* dam break pieces shared with the Taichi peer (bench/peers.py --dam-break) */
+double dam_front(const float *xy, const float *J, int np, double vol0, double dx, double a, double xwall);
+int dam_metrics(const double *Zs, int ns, double dT, vres *r);
+typedef struct vpeer {   /* the header of a peer dump */
+    int res, particles, frames, substeps, threads, run;
+    double a, dx, xwall, vol0, g, dT, wall, load, E, ppc, dt;
+} vpeer;
+int dam_peer_load(const char *path, vpeer *h, vres *r);
+extern int dam_peer_stride; /* investigation only (default 1): measure every k-th particle of a dump */
+
 /* Martin & Moyce data (validation/data/martin_moyce_1952.csv) */
 int mm_load(const char *path, double *T, double *Z, int max);
 double mm_interp(const double *T, const double *Z, int n, double t);
@@ -61,7 +71,11 @@ typedef struct vseries {
     unsigned rgb;      /* 0xRRGGBB */
     int pareto;        /* draw the Pareto front (lower-left envelope) as a line */
     const char *label;
+    int style;         /* png_lines: 0 line with dots, 1 open markers only, 2 dashed line */
 } vseries;
 int png_loglog(const char *path, const char *title, const char *xlab, const char *ylab, const vseries *s, int ns);
+/* linear axes [x0, x1] x [y0, y1], ticks every xt and yt */
+int png_lines(const char *path, const char *title, const char *xlab, const char *ylab, const vseries *s, int ns,
+              double x0, double x1, double xt, double y0, double y1, double yt);
 
 #endif

@@ -19,8 +19,17 @@ $(BUILD)/val_explore: validation/explore.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
 test-accuracy: $(BUILD)/test_accuracy
 	$(VAL_ENV) $(BUILD)/test_accuracy
 
-# the full sweeps; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem
+# the full sweeps; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem.
+# The dam break runs its Taichi peer (bench/peers.py --dam-break) in the same run when
+# build/peers-venv has Taichi (make bench-peers installs it); otherwise it says so and runs without.
+PEER_VENV_PY := $(BUILD)/peers-venv/bin/python
 bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore
 	@mkdir -p $(BUILD)/accuracy docs/accuracy
-	$(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)
+	@peer=""; \
+	if [ -z "$(ONLY)" ] || [ "$(ONLY)" = dam_break ]; then \
+	  if [ -x $(PEER_VENV_PY) ] && $(PEER_VENV_PY) -c 'import taichi' >/dev/null 2>&1; then peer=$(PEER_VENV_PY); \
+	  else echo "bench-accuracy: no Taichi in build/peers-venv: the dam break runs without its Taichi peer (make bench-peers installs it)"; fi; \
+	fi; \
+	echo "PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)"; \
+	PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)
 	@if [ -z "$(ONLY)" ]; then cat validation/ACCURACY.in.md docs/accuracy/tables.md > docs/ACCURACY.md && echo "wrote docs/ACCURACY.md"; fi
