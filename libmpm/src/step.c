@@ -621,8 +621,8 @@ static void advect(mpmWorld *w, int i, float dt, float v[2]) {
 
 /* Stage 4's F update for particles i0 .. i0+n-1 (elastic or plastic models),
  * with their C in c00 .. c11: F^{n+1} = (I + dt C) F^n (Hu et al. 2018, eq. 17
- * with grad v = C). A non-finite result keeps the old F and clears on[l] (no
- * plasticity then). Returns the count of such particles. */
+ * with grad v = C). A non-finite result (or det) keeps the old F and clears
+ * on[l] (no plasticity then). Returns the count of such particles. */
 static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c01, const float *c10, const float *c11,
                     float dt, int *on) {
     float *restrict f00 = w->p.f00 + i0, *restrict f01 = w->p.f01 + i0, *restrict f10 = w->p.f10 + i0,
@@ -632,7 +632,10 @@ static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c
         float a00 = 1.0f + dt * c00[l], a01 = dt * c01[l], a10 = dt * c10[l], a11 = 1.0f + dt * c11[l];
         float g00 = a00 * f00[l] + a01 * f10[l], g01 = a00 * f01[l] + a01 * f11[l];
         float g10 = a10 * f00[l] + a11 * f10[l], g11 = a10 * f01[l] + a11 * f11[l];
-        int ok = mpm__finite(g00) & mpm__finite(g01) & mpm__finite(g10) & mpm__finite(g11);
+        /* finite entries and a finite det F (what mpm_particles_get_j reports): a
+         * blown-up F of ~1e21 has finite entries but no representable J */
+        int ok = mpm__finite(g00) & mpm__finite(g01) & mpm__finite(g10) & mpm__finite(g11) &
+                 mpm__finite(g00 * g11 - g01 * g10);
         f00[l] = ok ? g00 : f00[l]; f01[l] = ok ? g01 : f01[l];
         f10[l] = ok ? g10 : f10[l]; f11[l] = ok ? g11 : f11[l];
         on[l] = ok;
