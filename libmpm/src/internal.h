@@ -96,7 +96,6 @@ void mpm__refresh_stats(mpmWorld *w);
 /* ---- step.c ---- */
 int mpm__step_alloc(mpmWorld *w);   /* called by mpm_world_create; MPM_OK or MPM_ERR_NOMEM */
 void mpm__step_free(mpmWorld *w);   /* called by mpm_world_destroy */
-void mpm__sort_particles(mpmWorld *w);
 void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conservation tests */
 
 /* ---- solid.c ---- */

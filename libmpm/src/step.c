@@ -262,12 +262,6 @@ static void sort_team(mpmWorld *w) {
     }
 }
 
-void mpm__sort_particles(mpmWorld *w) {
-    int nt = sort_reserve(w, w->p.count < 8192 ? 1 : world_threads(w));
-#pragma omp parallel num_threads(nt)
-    sort_team(w);
-}
-
 /* ---- batches ------------------------------------------------------------------
  * Both particle passes work on batches of MPM_BATCH consecutive particles: the
  * per-particle arithmetic (stencil, weights, stress, affine terms, the J and
