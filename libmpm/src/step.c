@@ -741,10 +741,15 @@ static int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, float
     for (int l = 0; l < n; l++) {
         /* Advection fast path: a particle that stays in its cell (in double and
          * in its float rounding) cannot become blocked, since its cell is free. */
+        /* As range tests on the current cell: the new position is never
+         * converted to int, so a huge velocity cannot overflow the conversion
+         * (a fuzz finding); NaN fails every test and takes the slow path. */
         double x = X[l], y = Y[l], nxp = x + ddt * V[0][l], nyp = y + ddt * V[1][l];
-        int stay = ((int)(nxp * dinv) == (int)(x * dinv)) & ((int)(nyp * dinv) == (int)(y * dinv)) &
-                   ((int)((double)(float)nxp * dinv) == (int)((double)(float)x * dinv)) &
-                   ((int)((double)(float)nyp * dinv) == (int)((double)(float)y * dinv));
+        double cx = (double)(int)(x * dinv), cy = (double)(int)(y * dinv);
+        double cxf = (double)(int)((double)(float)x * dinv), cyf = (double)(int)((double)(float)y * dinv);
+        double gx = nxp * dinv, gy = nyp * dinv, gxf = (double)(float)nxp * dinv, gyf = (double)(float)nyp * dinv;
+        int stay = (gx >= cx) & (gx < cx + 1.0) & (gy >= cy) & (gy < cy + 1.0) & (gxf >= cxf) & (gxf < cxf + 1.0) &
+                   (gyf >= cyf) & (gyf < cyf + 1.0);
         X[l] = stay ? nxp : x;
         Y[l] = stay ? nyp : y;
         fix[l] |= !stay;
