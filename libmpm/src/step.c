@@ -26,6 +26,7 @@
 #include "internal.h"
 #include "linalg.h"
 
+#include <float.h>
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -844,6 +845,10 @@ static void speeds(const mpmWorld *w, float *vmax, float *cmax) {
 static float stable_dt(const mpmWorld *w, float vmax, float cmax) {
     float s = vmax + cmax;
     float dt = s > 0.0f ? w->def.cfl * w->dx / s : w->def.max_substep;
+    /* An overflowing speed (|v|^2 beyond float) gives dt = 0: report the
+     * smallest positive substep instead, so the step refuses it cleanly as
+     * needing more than max_substeps (MPM_ERR_UNSTABLE). */
+    if (!(dt > 0.0f)) dt = FLT_MIN;
     return fminf(dt, w->def.max_substep);
 }
 
