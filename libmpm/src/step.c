@@ -83,6 +83,13 @@ struct mpmStepScratch {
                            * across a batch of particles */
     int *hist;            /* hist_threads * nkeys: per-thread histograms of the sort */
     int hist_threads;
+    /* The team's split of the work (split_for threads; see partition): thread t
+     * scatters occupied blocks occ[split_occ[t] ..], merges and updates active
+     * blocks active[split_act[t] ..] and moves particles split_p[t] .. , each up
+     * to entry t+1. 3 * (hist_threads + 1) ints. */
+    int *split, *split_occ, *split_act, *split_p;
+    int split_for;
+    long long *cost;      /* nkeys + 1: running cost of the occupied blocks (partition) */
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
     double *x, *y;
     float *f[NFLOAT];
@@ -92,7 +99,7 @@ struct mpmStepScratch {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->split); free(s->cost); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -120,6 +127,8 @@ int mpm__step_alloc(mpmWorld *w) {
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
     s->hist_threads = 1;
+    s->split = malloc(sizeof(int) * 3 * 2);
+    s->cost = malloc(sizeof(long long) * ((size_t)s->nkeys + 1));
     s->sbase = malloc(sizeof(int) * cap);
     s->sfx = malloc(sizeof(float) * cap);
     s->sfy = malloc(sizeof(float) * cap);
@@ -128,7 +137,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->split && s->cost && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -180,6 +189,55 @@ static void update_blocks(mpmWorld *w) {
     }
 }
 
+/* Split the work of a team of T threads (T <= hist_threads) into contiguous
+ * runs of blocks of about equal cost. Each thread then scatters,
+ * merges, updates and moves the same region of the domain every substep, so
+ * the particles, tiles and grid nodes it touches stay in its own core's cache
+ * (with dynamic schedules they migrated between cores every stage, and the
+ * scatter barely gained from a second thread). Particle order and summation
+ * order do not depend on the split: results stay bit-identical. */
+static void partition(mpmWorld *w, int T) {
+    mpmStepScratch *s = w->ss;
+    const int *start = w->block_count;
+    int n = start[s->nkeys];
+    /* A particle's cost by model, in eighths of a fluid particle's (one-thread
+     * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
+     * 31.4, snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). */
+    int weight[MPM_MAX_MATERIALS];
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
+        const mpmMaterialDef *md = &w->def.materials[m];
+        weight[m] = md->model == MPM_MODEL_SAND ? 12 : md->model == MPM_MODEL_SNOW ? 9
+                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 12 : 8;
+    }
+    long long *cost = s->cost;
+    cost[0] = 0;
+    for (int o = 0; o < s->nocc; o++) {
+        long long c = 0;
+        for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
+        cost[o + 1] = cost[o] + c;
+    }
+    s->split_occ = s->split;
+    s->split_act = s->split + (T + 1);
+    s->split_p = s->split + 2 * (T + 1);
+    int o = 0, a = 0;
+    for (int t = 0; t < T; t++) {
+        long long target = cost[s->nocc] * t / T;
+        while (cost[o] < target) o++; /* stops at nocc: cost[nocc] >= target */
+        /* the block boundary nearest the target, never before the previous split */
+        if (t > 0 && o > s->split_occ[t - 1] && target - cost[o - 1] < cost[o] - target) o--;
+        if (t == 0) o = 0;
+        s->split_occ[t] = o;
+        int key = o < s->nocc ? s->occ[o] : s->nkeys;
+        while (a < s->nactive && s->active[a] < key) a++;
+        s->split_act[t] = t == 0 ? 0 : a;
+        s->split_p[t] = o < s->nocc ? start[key] : n;
+    }
+    s->split_occ[T] = s->nocc;
+    s->split_act[T] = s->nactive;
+    s->split_p[T] = n;
+    s->split_for = T;
+}
+
 /* ---- particle order ------------------------------------------------------------
  * Particles are kept in a stable counting sort by 8x8-cell block, row of blocks
  * major, so each block's particles are one contiguous range. The sort runs on
@@ -199,6 +257,10 @@ static int sort_reserve(mpmWorld *w, int nt) {
         int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
         if (!h) return s->hist_threads;
         s->hist = h;
+        int *sp = realloc(s->split, sizeof(int) * 3 * ((size_t)nt + 1));
+        if (!sp) return s->hist_threads;
+        s->split = sp;
+        s->split_for = 0; /* the pointers into split are stale */
         s->hist_threads = nt;
     }
     return nt;
@@ -259,6 +321,7 @@ static void sort_team(mpmWorld *w) {
             s->f[k] = tmp;
         }
         update_blocks(w);
+        partition(w, T);
         w->drift = 0.0f;
     }
 }
@@ -316,7 +379,7 @@ static void mat_table(const mpmWorld *w, MatTable *t) {
 /* The stencils of particles i0 .. i0+n-1 (mpm__stencil, across the batch),
  * kept for this substep's g2p (the particles do not move in between), and
  * their base nodes in the tile whose first node is (ox, oy). */
-static void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batch *b) {
+MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batch *b) {
     const double *X = w->p.x + i0, *Y = w->p.y + i0;
     const uint8_t *M = w->p.mat + i0;
     int *sbase = w->ss->sbase + i0;
@@ -344,7 +407,7 @@ static void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batc
 }
 
 /* The stencils batch_stencil kept in this substep's P2G. */
-static void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
+MPM_INLINE void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
     const uint8_t *M = w->p.mat + i0;
     const int *sbase = w->ss->sbase + i0;
     const float *sfx = w->ss->sfx + i0, *sfy = w->ss->sfy + i0;
@@ -364,7 +427,7 @@ static void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
 
 /* Scatter particles i0 .. i0+n-1 (a batch of one block) into the block's
  * tile, whose first node is (ox, oy). */
-static void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, float *tile, int ox, int oy) {
+MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, float *tile, int ox, int oy) {
     const mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
     Batch b;
@@ -411,45 +474,55 @@ static void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, f
         a[2][l] = s[l] * tau[2][l] + mass[l] * c10[l];
         a[3][l] = s[l] * tau[3][l] + mass[l] * c11[l];
     }
+    /* the weight products and node offsets of every lane, across the batch, so
+     * the per-particle scatter below only broadcasts them from memory */
+    float W[3][3][MPM_BATCH], ox_[3][MPM_BATCH], oy_[3][MPM_BATCH];
+#pragma omp simd
+    for (int l = 0; l < n; l++) {
+        for (int q = 0; q < 3; q++) {
+            ox_[q][l] = ((float)q - b.fx[l]) * dx;
+            oy_[q][l] = ((float)q - b.fy[l]) * dx;
+            for (int r = 0; r < 3; r++) W[r][q][l] = b.wx[q][l] * b.wy[r][l];
+        }
+    }
     const int nx = TILE; /* row stride of the tile */
     for (int l = 0; l < n; l++) {
-        const float fx = b.fx[l], fy = b.fy[l];
         float *base = tile + 4 * (size_t)b.tbase[l];
 #ifdef MPM_SSE
         /* one node = {m, px, py, mu}: node += w (Q + dxp Dx + dy Dy), 4 lanes at once */
         const __m128 Q = _mm_setr_ps(mass[l], mvx[l], mvy[l], mmu[l]), Dx = _mm_setr_ps(0.0f, a[0][l], a[2][l], 0.0f),
                      Dy = _mm_setr_ps(0.0f, a[1][l], a[3][l], 0.0f);
         __m128 E[3];
-        for (int q = 0; q < 3; q++) E[q] = _mm_add_ps(Q, _mm_mul_ps(_mm_set1_ps(((float)q - fx) * dx), Dx));
+        for (int q = 0; q < 3; q++) E[q] = _mm_add_ps(Q, _mm_mul_ps(_mm_set1_ps(ox_[q][l]), Dx));
 #ifdef MPM_AVX
         /* nodes 0 and 1 of a row as one 8-lane vector, node 2 as 4 lanes */
         const __m256 E01 = _mm256_insertf128_ps(_mm256_castps128_ps256(E[0]), E[1], 1);
         for (int r = 0; r < 3; r++) {
-            __m128 dy = _mm_mul_ps(_mm_set1_ps(((float)r - fy) * dx), Dy);
+            __m128 dy = _mm_mul_ps(_mm_set1_ps(oy_[r][l]), Dy);
             float *row = base + 4 * (size_t)r * nx;
-            __m256 w01 = _mm256_insertf128_ps(_mm256_set1_ps(b.wx[0][l] * b.wy[r][l]), _mm_set1_ps(b.wx[1][l] * b.wy[r][l]), 1);
+            __m256 w01 = _mm256_insertf128_ps(_mm256_set1_ps(W[r][0][l]), _mm_set1_ps(W[r][1][l]), 1);
             __m256 c01 = _mm256_mul_ps(w01, _mm256_add_ps(E01, _mm256_insertf128_ps(_mm256_castps128_ps256(dy), dy, 1)));
-            __m128 c2 = _mm_mul_ps(_mm_set1_ps(b.wx[2][l] * b.wy[r][l]), _mm_add_ps(E[2], dy));
+            __m128 c2 = _mm_mul_ps(_mm_set1_ps(W[r][2][l]), _mm_add_ps(E[2], dy));
             _mm256_storeu_ps(row, _mm256_add_ps(_mm256_loadu_ps(row), c01));
             _mm_storeu_ps(row + 8, _mm_add_ps(_mm_loadu_ps(row + 8), c2));
         }
 #else
         for (int r = 0; r < 3; r++) {
-            __m128 dy = _mm_set1_ps(((float)r - fy) * dx);
+            __m128 dy = _mm_set1_ps(oy_[r][l]);
             float *row = base + 4 * (size_t)r * nx;
             for (int q = 0; q < 3; q++) {
-                __m128 c = _mm_mul_ps(_mm_set1_ps(b.wx[q][l] * b.wy[r][l]), _mm_add_ps(E[q], _mm_mul_ps(dy, Dy)));
+                __m128 c = _mm_mul_ps(_mm_set1_ps(W[r][q][l]), _mm_add_ps(E[q], _mm_mul_ps(dy, Dy)));
                 _mm_storeu_ps(row + 4 * q, _mm_add_ps(_mm_loadu_ps(row + 4 * q), c));
             }
         }
 #endif
 #else
         for (int r = 0; r < 3; r++) {
-            float dy = ((float)r - fy) * dx;
+            float dy = oy_[r][l];
             float *row = base + 4 * (size_t)r * nx;
             for (int q = 0; q < 3; q++) {
-                float dxp = ((float)q - fx) * dx;
-                float wt = b.wx[q][l] * b.wy[r][l];
+                float dxp = ox_[q][l];
+                float wt = W[r][q][l];
                 row[4 * q + 0] += wt * (mass[l] + dxp * 0.0f + dy * 0.0f);
                 row[4 * q + 1] += wt * ((mvx[l] + dxp * a[0][l]) + dy * a[1][l]);
                 row[4 * q + 2] += wt * ((mvy[l] + dxp * a[2][l]) + dy * a[3][l]);
@@ -460,20 +533,24 @@ static void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, f
     }
 }
 
-/* Stage 1a: every occupied block scatters its particles into its own tile. */
+/* Stage 1a: every occupied block scatters its particles into its own tile
+ * (this thread's blocks: see partition). Ends with a barrier. */
 static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
     const mpmStepScratch *s = w->ss;
-#pragma omp for schedule(dynamic, 1)
-    for (int o = 0; o < s->nocc; o++) {
+    const int me = omp_get_thread_num();
+    for (int o = s->split_occ[me]; o < s->split_occ[me + 1]; o++) {
         int k = s->occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
         memset(tile, 0, sizeof(float) * TILE_FLOATS);
         for (int i = w->block_count[k]; i < w->block_count[k + 1]; i += MPM_BATCH) {
             int n = w->block_count[k + 1] - i;
-            p2g_batch(w, t, i, n < MPM_BATCH ? n : MPM_BATCH, dt, tile, ox, oy);
+            /* a full batch as its own copy: constant trip counts, no vector epilogues */
+            if (n >= MPM_BATCH) p2g_batch(w, t, i, MPM_BATCH, dt, tile, ox, oy);
+            else p2g_batch(w, t, i, n, dt, tile, ox, oy);
         }
     }
+#pragma omp barrier
 }
 
 /* Stage 1b for active block k: its nodes = the sum of the tiles that cover it,
@@ -503,15 +580,15 @@ static void p2g_merge_block(mpmWorld *w, int k) {
 }
 
 /* Stage 1 on the team: sort if the particles drifted, scatter, merge. The
- * merge loop ends without a barrier: stage 2 splits the same active-block list
- * with the same static schedule, so each thread updates only the blocks it
- * merged itself. */
+ * merge ends without a barrier: stage 2 updates the same blocks (this
+ * thread's run of the active list), merged by this thread itself. */
 static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
     if (sort_now) sort_team(w);
     if (w->ss->nomem) return;
     p2g_scatter(w, t, dt);
-#pragma omp for schedule(static) nowait
-    for (int a = 0; a < w->ss->nactive; a++) p2g_merge_block(w, w->ss->active[a]);
+    const mpmStepScratch *s = w->ss;
+    const int me = omp_get_thread_num();
+    for (int a = s->split_act[me]; a < s->split_act[me + 1]; a++) p2g_merge_block(w, s->active[a]);
 }
 
 void mpm__stage_p2g(mpmWorld *w, float dt) {
@@ -519,7 +596,11 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
     mat_table(w, &t);
     int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w)), sort_now = w->drift > 2.0f;
 #pragma omp parallel num_threads(nt)
-    p2g_team(w, &t, dt, sort_now);
+    {
+#pragma omp single
+        if (!sort_now && w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
+        p2g_team(w, &t, dt, sort_now);
+    }
 }
 
 /* ---- 2. grid update ---------------------------------------------------------------- */
@@ -552,8 +633,8 @@ static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     const mpmStepScratch *s = w->ss;
     int bad = 0;
-#pragma omp for schedule(static) nowait
-    for (int q = 0; q < s->nactive; q++) {
+    const int me = omp_get_thread_num();
+    for (int q = s->split_act[me]; q < s->split_act[me + 1]; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
         int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
         int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
@@ -686,7 +767,7 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
  * it (a particle that leaves its cell: the wall test; elastic and plastic
  * models: F and plasticity). Returns the count of particles whose F/J would be
  * non-finite (their F/J is kept). */
-static int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, Extremes *e) {
+MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, Extremes *e) {
     mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
     const int nx = w->nx;
@@ -807,14 +888,13 @@ static int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, float
  * merges its speed and J extremes into *all (for the next substep's CFL bound).
  * Ends without a barrier. */
 static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *all) {
-    int bad = 0, n = w->p.count;
+    const int me = omp_get_thread_num(), end = w->ss->split_p[me + 1];
+    int bad = 0;
     Extremes e;
     extremes_init(&e);
-#pragma omp for schedule(dynamic, 32) nowait
-    for (int c = 0; c < (n + MPM_BATCH - 1) / MPM_BATCH; c++) {
-        int i0 = c * MPM_BATCH, m = n - i0;
-        bad += g2p_update_batch(w, t, i0, m < MPM_BATCH ? m : MPM_BATCH, dt, &e);
-    }
+    for (int i0 = w->ss->split_p[me]; i0 < end; i0 += MPM_BATCH) /* this thread's particles (partition) */
+        bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
+                                     : g2p_update_batch(w, t, i0, end - i0, dt, &e);
 #pragma omp critical(mpm_extremes)
     extremes_merge(all, &e);
     return bad;
@@ -901,6 +981,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
                 }
             }
             sort_now = w->drift > 2.0f;
+            if (!sort_now && w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
             grid_bad = part_bad = 0;
             extremes_init(&all);
         }
