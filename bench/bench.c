@@ -245,36 +245,53 @@ static double cpu_seconds(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static Result measure(const Scene *sc, int threads, int runs, const char *level) {
-    Result r;
-    memset(&r, 0, sizeof r);
-    double t[MAX_RUNS], c[MAX_RUNS];
-    r.hash_stable = 1;
-    for (int k = 0; k < runs; k++) {
-        mpmWorld *w = NULL;
-        int n = sc->build(&w, threads, level);
-        if (n < 0) return r;
-        for (int f = 0; f < sc->warm_frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
-        mpmStats st;
-        mpm_world_get_stats(w, &st);
-        long long s0 = st.total_substeps;
-        double c0 = cpu_seconds(), t0 = omp_get_wtime();
-        for (int f = 0; f < sc->frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
-        t[k] = omp_get_wtime() - t0;
-        c[k] = cpu_seconds() - c0;
-        mpm_world_get_stats(w, &st);
-        uint64_t h = mpm_world_hash(w);
-        if (k == 0) r.hash = h;
-        else if (h != r.hash) r.hash_stable = 0;
-        r.substeps = st.total_substeps - s0;
-        r.particles = n;
-        mpm_world_destroy(w);
+/* One run: a fresh world, warm-up, then the timed steps. Returns 0 if the
+ * scene cannot be built. */
+static int run_once(const Scene *sc, int threads, const char *level, double *wall, double *cpu, Result *r, int first) {
+    mpmWorld *w = NULL;
+    int n = sc->build(&w, threads, level);
+    if (n < 0) return 0;
+    for (int f = 0; f < sc->warm_frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+    mpmStats st;
+    mpm_world_get_stats(w, &st);
+    long long s0 = st.total_substeps;
+    double c0 = cpu_seconds(), t0 = omp_get_wtime();
+    for (int f = 0; f < sc->frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+    *wall = omp_get_wtime() - t0;
+    *cpu = cpu_seconds() - c0;
+    mpm_world_get_stats(w, &st);
+    uint64_t h = mpm_world_hash(w);
+    if (first) {
+        r->hash = h;
+        r->hash_stable = 1;
+    } else if (h != r->hash) {
+        r->hash_stable = 0;
     }
-    r.seconds = median(t, runs);
-    r.best = t[0];
-    r.cpu = median(c, runs);
-    r.ok = 1;
-    return r;
+    r->substeps = st.total_substeps - s0;
+    r->particles = n;
+    mpm_world_destroy(w);
+    return 1;
+}
+
+/* Every thread count's runs of one scene, interleaved (run k at each thread
+ * count, then run k+1): a slow spell of a shared machine then hits every
+ * thread count alike. speedup[k] = the median over the runs of the run's
+ * 1st-count time / its k-th-count time. */
+static void measure(const Scene *sc, const int *threads, int nthreads, int runs, const char *level, Result *res,
+                    double *speedup) {
+    double t[MAX_THREADS][MAX_RUNS], c[MAX_THREADS][MAX_RUNS], ratio[MAX_RUNS];
+    memset(res, 0, sizeof(Result) * (size_t)nthreads);
+    for (int k = 0; k < runs; k++)
+        for (int q = 0; q < nthreads; q++)
+            if (!run_once(sc, threads[q], level, &t[q][k], &c[q][k], &res[q], k == 0)) return;
+    for (int q = 0; q < nthreads; q++) {
+        for (int k = 0; k < runs; k++) ratio[k] = t[0][k] / t[q][k];
+        speedup[q] = median(ratio, runs);
+        res[q].seconds = median(t[q], runs);
+        res[q].best = t[q][0]; /* median() sorted it */
+        res[q].cpu = median(c[q], runs);
+        res[q].ok = 1;
+    }
 }
 
 /* ---- main ----------------------------------------------------------------------- */
@@ -337,7 +354,8 @@ int main(int argc, char **argv) {
         const Scene *sc = &scenes[s];
         if (!wanted(only, sc->name)) continue;
         Result res[MAX_THREADS];
-        for (int k = 0; k < nthreads; k++) res[k] = measure(sc, threads[k], runs, level);
+        double speedup[MAX_THREADS];
+        measure(sc, threads, nthreads, runs, level, res, speedup);
         if (!res[0].ok) {
             printf("%-9s skipped (cannot read %s)\n", sc->name, level);
             continue;
@@ -351,7 +369,7 @@ int main(int argc, char **argv) {
             double msf = 1e3 * r->seconds / sc->frames;
             double work = (double)r->particles * (double)r->substeps * 1e-6;
             double best = work / r->best, percpu = work / r->cpu;
-            double sp = res[0].seconds / r->seconds;
+            double sp = speedup[k];
             char note[96] = "";
             if (!strcmp(sc->name, "water128")) water128_s[k] = r->seconds;
             if (!strcmp(sc->name, "sparse") && water128_s[k] > 0.0)

@@ -33,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define MPM_MAX_THREADS_SPLIT 256 /* teams beyond this split by cost alone */
 static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def.threads : omp_get_max_threads(); }
 
 #if defined(__AVX__)
@@ -65,6 +66,18 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define TILE 16
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
+/* Thread t's share of the work (see partition): it scatters occupied blocks
+ * occ[share[t].occ .. share[t+1].occ), merges and updates active blocks
+ * active[share[t].act .. share[t+1].act) and moves particles share[t].p ..
+ * share[t+1].p; entry T holds the ends. One cache line per thread, since each
+ * thread adds its own busy time every substep. */
+typedef struct Share {
+    int occ, act, p;
+    int key;     /* first block key of the run (nkeys if empty) */
+    double cost; /* the run's cost when split, in partition's units */
+    double busy; /* seconds this thread has spent scattering and moving particles since */
+    char pad[32];
+} Share;
 struct mpmStepScratch {
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
@@ -83,13 +96,10 @@ struct mpmStepScratch {
                            * across a batch of particles */
     int *hist;            /* hist_threads * nkeys: per-thread histograms of the sort */
     int hist_threads;
-    /* The team's split of the work (split_for threads; see partition): thread t
-     * scatters occupied blocks occ[split_occ[t] ..], merges and updates active
-     * blocks active[split_act[t] ..] and moves particles split_p[t] .. , each up
-     * to entry t+1. 3 * (hist_threads + 1) ints. */
-    int *split, *split_occ, *split_act, *split_p;
-    int split_for;
-    long long *cost;      /* nkeys + 1: running cost of the occupied blocks (partition) */
+    Share *share;         /* hist_threads + 1: the team's split of the work (partition) */
+    int split_for;        /* the team size share was split for (0: none) */
+    int since_split;      /* substeps since the last split */
+    double *cost;         /* nkeys + 1: running cost of the occupied blocks (partition) */
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
     double *x, *y;
     float *f[NFLOAT];
@@ -99,7 +109,7 @@ struct mpmStepScratch {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->split); free(s->cost); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -127,8 +137,8 @@ int mpm__step_alloc(mpmWorld *w) {
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
     s->hist_threads = 1;
-    s->split = malloc(sizeof(int) * 3 * 2);
-    s->cost = malloc(sizeof(long long) * ((size_t)s->nkeys + 1));
+    s->share = calloc(2, sizeof(Share));
+    s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
     s->sbase = malloc(sizeof(int) * cap);
     s->sfx = malloc(sizeof(float) * cap);
     s->sfy = malloc(sizeof(float) * cap);
@@ -137,7 +147,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->split && s->cost && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -189,53 +199,113 @@ static void update_blocks(mpmWorld *w) {
     }
 }
 
+/* Split items 0 .. n-1 with running costs cost[0 .. n] into T contiguous runs
+ * of about equal cost: run t starts at *first (of Share t); entry T = n. */
+static void split_runs(const double *cost, int n, int T, int *first) {
+    const size_t stride = sizeof(Share) / sizeof(int);
+    int o = 0, prev = 0;
+    for (int t = 0; t < T; t++) {
+        double target = cost[n] * t / T;
+        while (o < n && cost[o] < target) o++;
+        /* the boundary nearest the target, never before the previous one */
+        if (t > 0 && o > prev && target - cost[o - 1] < cost[o] - target) o--;
+        if (t == 0) o = 0;
+        first[(size_t)t * stride] = prev = o;
+    }
+    first[(size_t)T * stride] = n;
+}
+
 /* Split the work of a team of T threads (T <= hist_threads) into contiguous
- * runs of blocks of about equal cost. Each thread then scatters,
- * merges, updates and moves the same region of the domain every substep, so
- * the particles, tiles and grid nodes it touches stay in its own core's cache
+ * runs of blocks of about equal cost. Each thread then scatters, merges,
+ * updates and moves the same region of the domain every substep, so the
+ * particles, tiles and grid nodes it touches stay in its own core's cache
  * (with dynamic schedules they migrated between cores every stage, and the
- * scatter barely gained from a second thread). Particle order and summation
- * order do not depend on the split: results stay bit-identical. */
+ * scatter barely gained from a second thread). A block's cost is its particles
+ * weighted by model, times the time per unit of cost that its previous owner
+ * measured (scenes differ in what costs: splashes take the wall test, resting
+ * sand is cheap, a shared machine slows one core): the split follows the
+ * measured load. Particle and summation order do not depend on the split, so
+ * results stay bit-identical whatever it is. */
 static void partition(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
+    Share *sh = s->share;
     const int *start = w->block_count;
     int n = start[s->nkeys];
-    /* A particle's cost by model, in eighths of a fluid particle's (one-thread
+    /* A particle's cost by model, relative to an inviscid fluid's (one-thread
      * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
      * 31.4, snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). */
-    int weight[MPM_MAX_MATERIALS];
+    float weight[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
         const mpmMaterialDef *md = &w->def.materials[m];
-        weight[m] = md->model == MPM_MODEL_SAND ? 12 : md->model == MPM_MODEL_SNOW ? 9
-                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 12 : 8;
+        weight[m] = md->model == MPM_MODEL_SAND ? 1.5f : md->model == MPM_MODEL_SNOW ? 1.1f
+                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5f : 1.0f;
     }
-    long long *cost = s->cost;
-    cost[0] = 0;
-    for (int o = 0; o < s->nocc; o++) {
-        long long c = 0;
-        for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
+    /* the time per unit of cost each thread measured on its previous run */
+    double rate[MPM_MAX_THREADS_SPLIT];
+    int measured = s->split_for == T && T <= MPM_MAX_THREADS_SPLIT;
+    for (int t = 0; measured && t < T; t++) {
+        rate[t] = sh[t].cost > 0.0 ? sh[t].busy / sh[t].cost : 0.0;
+        measured = rate[t] > 0.0;
+    }
+    double *cost = s->cost;
+    cost[0] = 0.0;
+    for (int o = 0, owner = 0; o < s->nocc; o++) {
+        int k = s->occ[o];
+        double c = 0.0;
+        for (int i = start[k]; i < start[k + 1]; i++) c += weight[w->p.mat[i]];
+        if (measured) {
+            while (owner + 1 < T && k >= sh[owner + 1].key) owner++;
+            c *= rate[owner];
+        }
         cost[o + 1] = cost[o] + c;
     }
-    s->split_occ = s->split;
-    s->split_act = s->split + (T + 1);
-    s->split_p = s->split + 2 * (T + 1);
-    int o = 0, a = 0;
+    split_runs(cost, s->nocc, T, &sh[0].occ);
     for (int t = 0; t < T; t++) {
-        long long target = cost[s->nocc] * t / T;
-        while (cost[o] < target) o++; /* stops at nocc: cost[nocc] >= target */
-        /* the block boundary nearest the target, never before the previous split */
-        if (t > 0 && o > s->split_occ[t - 1] && target - cost[o - 1] < cost[o] - target) o--;
-        if (t == 0) o = 0;
-        s->split_occ[t] = o;
-        int key = o < s->nocc ? s->occ[o] : s->nkeys;
-        while (a < s->nactive && s->active[a] < key) a++;
-        s->split_act[t] = t == 0 ? 0 : a;
-        s->split_p[t] = o < s->nocc ? start[key] : n;
+        int o = sh[t].occ;
+        sh[t].key = o < s->nocc ? s->occ[o] : s->nkeys;
+        sh[t].p = o < s->nocc ? start[sh[t].key] : n;
     }
-    s->split_occ[T] = s->nocc;
-    s->split_act[T] = s->nactive;
-    s->split_p[T] = n;
+    /* The merge and grid update of an active block cost about its own nodes
+     * plus the tiles it sums: split the active list by that, on its own (its
+     * runs end within a block or two of the particle runs). */
+    cost[0] = 0.0;
+    for (int q = 0; q < s->nactive; q++) {
+        int k = s->active[q], bx = k % w->nbx, by = k / w->nbx, tiles = 0;
+        for (int y = by - 1; y <= by + 1; y++)
+            for (int x = bx - 1; x <= bx + 1; x++)
+                if (x >= 0 && y >= 0 && x < w->nbx && y < w->nbands) tiles += s->tile_of[y * w->nbx + x] >= 0;
+        cost[q + 1] = cost[q] + 2.0 + tiles;
+    }
+    split_runs(cost, s->nactive, T, &sh[0].act);
+    sh[T].p = n;
+    for (int t = 0; t < T; t++) {
+        /* each run's cost in the unit of the rates: model-weighted particles */
+        double c = 0.0;
+        for (int i = sh[t].p; i < sh[t + 1].p; i++) c += weight[w->p.mat[i]];
+        sh[t].cost = c;
+        sh[t].busy = 0.0;
+    }
     s->split_for = T;
+    s->since_split = 0;
+}
+
+/* Called by the controller once per substep: split again when the threads'
+ * measured times have drifted apart (the load moved), or when the team
+ * changed. */
+static void rebalance(mpmWorld *w, int T) {
+    mpmStepScratch *s = w->ss;
+    if (s->split_for != T) {
+        partition(w, T);
+        return;
+    }
+    if (T < 2 || ++s->since_split < 8) return;
+    double lo = INFINITY, hi = 0.0;
+    for (int t = 0; t < T; t++) {
+        double b = s->share[t].busy;
+        lo = b < lo ? b : lo;
+        hi = b > hi ? b : hi;
+    }
+    if (hi > 1.04 * lo) partition(w, T);
 }
 
 /* ---- particle order ------------------------------------------------------------
@@ -257,10 +327,11 @@ static int sort_reserve(mpmWorld *w, int nt) {
         int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
         if (!h) return s->hist_threads;
         s->hist = h;
-        int *sp = realloc(s->split, sizeof(int) * 3 * ((size_t)nt + 1));
-        if (!sp) return s->hist_threads;
-        s->split = sp;
-        s->split_for = 0; /* the pointers into split are stale */
+        Share *sh = calloc((size_t)nt + 1, sizeof(Share));
+        if (!sh) return s->hist_threads;
+        free(s->share);
+        s->share = sh;
+        s->split_for = 0;
         s->hist_threads = nt;
     }
     return nt;
@@ -536,9 +607,10 @@ MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float d
 /* Stage 1a: every occupied block scatters its particles into its own tile
  * (this thread's blocks: see partition). Ends with a barrier. */
 static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
-    const mpmStepScratch *s = w->ss;
+    mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
-    for (int o = s->split_occ[me]; o < s->split_occ[me + 1]; o++) {
+    const double t0 = omp_get_wtime();
+    for (int o = s->share[me].occ; o < s->share[me + 1].occ; o++) {
         int k = s->occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
@@ -550,6 +622,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
             else p2g_batch(w, t, i, n, dt, tile, ox, oy);
         }
     }
+    s->share[me].busy += omp_get_wtime() - t0;
 #pragma omp barrier
 }
 
@@ -588,7 +661,7 @@ static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
     p2g_scatter(w, t, dt);
     const mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
-    for (int a = s->split_act[me]; a < s->split_act[me + 1]; a++) p2g_merge_block(w, s->active[a]);
+    for (int a = s->share[me].act; a < s->share[me + 1].act; a++) p2g_merge_block(w, s->active[a]);
 }
 
 void mpm__stage_p2g(mpmWorld *w, float dt) {
@@ -634,7 +707,7 @@ static int grid_update_team(mpmWorld *w, float dt) {
     const mpmStepScratch *s = w->ss;
     int bad = 0;
     const int me = omp_get_thread_num();
-    for (int q = s->split_act[me]; q < s->split_act[me + 1]; q++) {
+    for (int q = s->share[me].act; q < s->share[me + 1].act; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
         int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
         int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
@@ -888,13 +961,16 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
  * merges its speed and J extremes into *all (for the next substep's CFL bound).
  * Ends without a barrier. */
 static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *all) {
-    const int me = omp_get_thread_num(), end = w->ss->split_p[me + 1];
+    Share *sh = w->ss->share;
+    const int me = omp_get_thread_num(), end = sh[me + 1].p;
+    const double t0 = omp_get_wtime();
     int bad = 0;
     Extremes e;
     extremes_init(&e);
-    for (int i0 = w->ss->split_p[me]; i0 < end; i0 += MPM_BATCH) /* this thread's particles (partition) */
+    for (int i0 = sh[me].p; i0 < end; i0 += MPM_BATCH) /* this thread's particles (partition) */
         bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                      : g2p_update_batch(w, t, i0, end - i0, dt, &e);
+    sh[me].busy += omp_get_wtime() - t0;
 #pragma omp critical(mpm_extremes)
     extremes_merge(all, &e);
     return bad;
@@ -981,7 +1057,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
                 }
             }
             sort_now = w->drift > 2.0f;
-            if (!sort_now && w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
+            if (!sort_now) rebalance(w, omp_get_num_threads());
             grid_bad = part_bad = 0;
             extremes_init(&all);
         }
