@@ -850,7 +850,12 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     float V[2][MPM_BATCH], C[4][MPM_BATCH];
     int fix[MPM_BATCH]; /* 1: leaves its cell, 2: not a fluid (bits) */
     /* g2p: v = sum w v_i, C = 4/dx^2 sum w v_i (x_i - x_p)^T (APIC, Jiang et al.
-     * 2015, eq. 10), summed node by node in one fixed order */
+     * 2015, eq. 10). Separably: with the column sums S_q = sum_r wy_r v(q, r)
+     * and U_q = sum_r r wy_r v(q, r), and x_i - x_p = dx ((q, r) - (fx, fy)),
+     *   v = sum_q wx_q S_q,
+     *   sum w v (x_i - x_p) = dx (sum_q q wx_q S_q - fx v),
+     *   sum w v (y_i - y_p) = dx (sum_q wx_q U_q - fy v),
+     * about 80 operations per particle instead of 120 node by node. */
     const float k = 4.0f * inv_dx * inv_dx;
     double *X = p->x + i0, *Y = p->y + i0;
     float *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
@@ -859,24 +864,25 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     int bad = 0, nfix = 0;
 #pragma omp simd reduction(+ : bad)
     for (int l = 0; l < n; l++) {
-        float vx = 0.0f, vy = 0.0f, b00 = 0.0f, b01 = 0.0f, b10 = 0.0f, b11 = 0.0f;
+        float vx = 0.0f, vy = 0.0f, mx = 0.0f, my = 0.0f, nx_ = 0.0f, ny_ = 0.0f;
         const float fx = b.fx[l], fy = b.fy[l];
+        const float wy0 = b.wy[0][l], wy1 = b.wy[1][l], wy2 = b.wy[2][l];
 #pragma GCC unroll 3
-        for (int r = 0; r < 3; r++) {
-            const float dy = ((float)r - fy) * dx;
-            const int row = b.base[l] + r * nx;
-#pragma GCC unroll 3
-            for (int q = 0; q < 3; q++) {
-                const float dxp = ((float)q - fx) * dx, wt = b.wx[q][l] * b.wy[r][l];
-                const float ux = wt * gvx[row + q], uy = wt * gvy[row + q];
-                vx += ux;
-                vy += uy;
-                b00 += ux * dxp;
-                b01 += ux * dy;
-                b10 += uy * dxp;
-                b11 += uy * dy;
-            }
+        for (int q = 0; q < 3; q++) {
+            const int c = b.base[l] + q;
+            const float px0 = wy0 * gvx[c], px1 = wy1 * gvx[c + nx], px2 = wy2 * gvx[c + 2 * nx];
+            const float py0 = wy0 * gvy[c], py1 = wy1 * gvy[c + nx], py2 = wy2 * gvy[c + 2 * nx];
+            const float wq = b.wx[q][l];
+            const float sx = wq * ((px0 + px1) + px2), sy = wq * ((py0 + py1) + py2);
+            vx += sx;
+            vy += sy;
+            mx += (float)q * sx;
+            my += (float)q * sy;
+            nx_ += wq * ((px1 + px2) + px2);
+            ny_ += wq * ((py1 + py2) + py2);
         }
+        float b00 = dx * (mx - fx * vx), b01 = dx * (nx_ - fy * vx);
+        float b10 = dx * (my - fx * vy), b11 = dx * (ny_ - fy * vy);
         float c00 = k * b00, c01 = k * b01, c10 = k * b10, c11 = k * b11;
         V[0][l] = VX[l] = vx;
         V[1][l] = VY[l] = vy;
