@@ -100,7 +100,17 @@ void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conserva
 
 /* ---- solid.c ---- */
 void mpm__update_normals(mpmWorld *w);
-int mpm__cell_solid(const mpmWorld *w, double x, double y);
+/* Is the cell holding (x, y) metres solid? Outside the domain (or NaN/Inf)
+ * counts as solid. Inline: the particle update asks it for every particle that
+ * leaves its cell. */
+static inline int mpm__cell_solid(const mpmWorld *w, double x, double y) {
+    double gx = x * (double)w->inv_dx, gy = y * (double)w->inv_dx;
+    /* test the range before converting to int */
+    if (!(gx >= 0.0 && gy >= 0.0 && gx < (double)w->nx && gy < (double)w->ny)) return 1;
+    int cx = (int)gx, cy = (int)gy;
+    if (cx >= w->nx || cy >= w->ny) return 1;
+    return w->solid[(size_t)cy * w->nx + cx] != 0;
+}
 
 /* Region predicate shared by erase, convert, count and solid edits. */
 typedef struct mpmShape {

@@ -7,15 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int mpm__cell_solid(const mpmWorld *w, double x, double y) {
-    double gx = x * (double)w->inv_dx, gy = y * (double)w->inv_dx;
-    /* outside (or NaN/Inf) counts as solid; test before converting to int */
-    if (!(gx >= 0.0 && gy >= 0.0 && gx < (double)w->nx && gy < (double)w->ny)) return 1;
-    int cx = (int)gx, cy = (int)gy;
-    if (cx >= w->nx || cy >= w->ny) return 1;
-    return w->solid[(size_t)cy * w->nx + cx] != 0;
-}
-
 /* Outward normal of each solid node: the normalised sum of the directions to
  * its empty 8-neighbours. Nodes buried in solid, or in a wall one cell thin
  * with free space on both sides, get n = 0 and are treated as sticky. */

@@ -548,6 +548,8 @@ MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float d
     /* the weight products and node offsets of every lane, across the batch, so
      * the per-particle scatter below only broadcasts them from memory */
     float W[3][3][MPM_BATCH], ox_[3][MPM_BATCH], oy_[3][MPM_BATCH];
+    /* and each lane's node update terms as {m, px, py, mu} vectors: Q, Dx, Dy */
+    float QA[MPM_BATCH][4], DXA[MPM_BATCH][4], DYA[MPM_BATCH][4];
 #pragma omp simd
     for (int l = 0; l < n; l++) {
         for (int q = 0; q < 3; q++) {
@@ -555,14 +557,16 @@ MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float d
             oy_[q][l] = ((float)q - b.fy[l]) * dx;
             for (int r = 0; r < 3; r++) W[r][q][l] = b.wx[q][l] * b.wy[r][l];
         }
+        QA[l][0] = mass[l]; QA[l][1] = mvx[l]; QA[l][2] = mvy[l]; QA[l][3] = mmu[l];
+        DXA[l][0] = 0.0f; DXA[l][1] = a[0][l]; DXA[l][2] = a[2][l]; DXA[l][3] = 0.0f;
+        DYA[l][0] = 0.0f; DYA[l][1] = a[1][l]; DYA[l][2] = a[3][l]; DYA[l][3] = 0.0f;
     }
     const int nx = TILE; /* row stride of the tile */
     for (int l = 0; l < n; l++) {
         float *base = tile + 4 * (size_t)b.tbase[l];
 #ifdef MPM_SSE
         /* one node = {m, px, py, mu}: node += w (Q + dxp Dx + dy Dy), 4 lanes at once */
-        const __m128 Q = _mm_setr_ps(mass[l], mvx[l], mvy[l], mmu[l]), Dx = _mm_setr_ps(0.0f, a[0][l], a[2][l], 0.0f),
-                     Dy = _mm_setr_ps(0.0f, a[1][l], a[3][l], 0.0f);
+        const __m128 Q = _mm_loadu_ps(QA[l]), Dx = _mm_loadu_ps(DXA[l]), Dy = _mm_loadu_ps(DYA[l]);
         __m128 E[3];
         for (int q = 0; q < 3; q++) E[q] = _mm_add_ps(Q, _mm_mul_ps(_mm_set1_ps(ox_[q][l]), Dx));
 #ifdef MPM_AVX
@@ -861,6 +865,9 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     float *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
     float *C00 = p->c00 + i0, *C01 = p->c01 + i0, *C10 = p->c10 + i0, *C11 = p->c11 + i0;
     const double ddt = (double)dt, dinv = (double)inv_dx;
+    /* float rounding moves a position by at most 2^-24 of its value, so by
+     * less than 2^-24 of the domain's cells; gm is four times that */
+    const double gm = (double)(nx > w->ny ? nx : w->ny) * (1.0 / 4194304.0);
     int bad = 0, nfix = 0;
 #pragma omp simd reduction(+ : bad)
     for (int l = 0; l < n; l++) {
@@ -900,17 +907,17 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     }
 #pragma omp simd reduction(+ : nfix)
     for (int l = 0; l < n; l++) {
-        /* Advection fast path: a particle that stays in its cell (in double and
-         * in its float rounding) cannot become blocked, since its cell is free. */
-        /* As range tests on the current cell: the new position is never
-         * converted to int, so a huge velocity cannot overflow the conversion
-         * (a fuzz finding); NaN fails every test and takes the slow path. */
+        /* Advection fast path: a particle whose new position stays inside its
+         * current cell, by more than the float rounding of any position in the
+         * domain (gm cells), cannot become blocked: its cell is free, and so
+         * is the float rounding the API reports. Range tests on the current
+         * cell: the new position is never converted to int, so a huge velocity
+         * cannot overflow the conversion (a fuzz finding); NaN fails every test
+         * and takes the slow path, as does any position close to a cell edge. */
         double x = X[l], y = Y[l], nxp = x + ddt * V[0][l], nyp = y + ddt * V[1][l];
         double cx = (double)(int)(x * dinv), cy = (double)(int)(y * dinv);
-        double cxf = (double)(int)((double)(float)x * dinv), cyf = (double)(int)((double)(float)y * dinv);
-        double gx = nxp * dinv, gy = nyp * dinv, gxf = (double)(float)nxp * dinv, gyf = (double)(float)nyp * dinv;
-        int stay = (gx >= cx) & (gx < cx + 1.0) & (gy >= cy) & (gy < cy + 1.0) & (gxf >= cxf) & (gxf < cxf + 1.0) &
-                   (gyf >= cyf) & (gyf < cyf + 1.0);
+        double gx = nxp * dinv, gy = nyp * dinv;
+        int stay = (gx >= cx + gm) & (gx < cx + (1.0 - gm)) & (gy >= cy + gm) & (gy < cy + (1.0 - gm));
         X[l] = stay ? nxp : x;
         Y[l] = stay ? nyp : y;
         fix[l] |= !stay;
