@@ -15,8 +15,8 @@
  * Threads: mpm_world_step opens one OpenMP parallel region for all its
  * substeps; each stage is a worksharing loop inside it (the stage functions
  * are "orphaned": called outside a parallel region they run on one thread).
- * A substep costs four barriers: the controller, the scatter, the grid
- * update and the particle pass.
+ * A substep costs four barriers: the controller (with the previous substep's
+ * bookkeeping), the scatter, the grid update and the particle pass.
  *
  * Quadratic B-splines; grid node (i, j) sits at the centre of cell (i, j). A
  * particle at x (metres) has base node floor(x/dx - 1) and the 3x3 nodes
@@ -33,7 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MPM_MAX_THREADS_SPLIT 256 /* teams beyond this split by cost alone */
+#define MPM_MAX_THREADS_SPLIT 256 /* largest team a step uses */
 static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def.threads : omp_get_max_threads(); }
 
 #if defined(__AVX__)
@@ -66,17 +66,20 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define TILE 16
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
-/* Thread t's share of the work (see partition): it scatters occupied blocks
- * occ[share[t].occ .. share[t+1].occ), merges and updates active blocks
- * active[share[t].act .. share[t+1].act) and moves particles share[t].p ..
- * share[t+1].p; entry T holds the ends. One cache line per thread, since each
- * thread adds its own busy time every substep. */
+/* Thread t's share of the work in each phase (see partition): it scatters
+ * occupied blocks occ[first[SCATTER]] up to share[t+1]'s, merges and updates
+ * active blocks active[first[GRID]] .., and moves particles p .. share[t+1].p
+ * (the particles of occupied blocks from first[MOVE]); entry T holds the
+ * ends. Each thread adds its own busy times every substep: a Share per cache
+ * line pair. */
+enum { PHASE_SCATTER, PHASE_GRID, PHASE_MOVE, PHASES };
 typedef struct Share {
-    int occ, act, p;
-    int key;     /* first block key of the run (nkeys if empty) */
-    double cost; /* the run's cost when split, in partition's units */
-    double busy; /* seconds this thread has spent scattering and moving particles since */
-    char pad[32];
+    int first[PHASES]; /* first item of the run */
+    int key[PHASES];   /* its block key (nkeys if the run is empty) */
+    int p;             /* first particle of the move run */
+    double cost[PHASES]; /* the run's model cost when split */
+    double busy[PHASES]; /* seconds this thread has spent on the run since */
+    char pad[128 - 7 * sizeof(int) - 6 * sizeof(double)];
 } Share;
 struct mpmStepScratch {
     int nkeys;
@@ -99,7 +102,7 @@ struct mpmStepScratch {
     Share *share;         /* hist_threads + 1: the team's split of the work (partition) */
     int split_for;        /* the team size share was split for (0: none) */
     int since_split;      /* substeps since the last split */
-    double *cost;         /* nkeys + 1: running cost of the occupied blocks (partition) */
+    double *cost;         /* 2 nkeys + 1: running and base costs of blocks (partition) */
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
     double *x, *y;
     float *f[NFLOAT];
@@ -138,7 +141,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
     s->hist_threads = 1;
     s->share = calloc(2, sizeof(Share));
-    s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
+    s->cost = malloc(sizeof(double) * (2 * (size_t)s->nkeys + 1)); /* running costs, then base costs */
     s->sbase = malloc(sizeof(int) * cap);
     s->sfx = malloc(sizeof(float) * cap);
     s->sfy = malloc(sizeof(float) * cap);
@@ -200,98 +203,105 @@ static void update_blocks(mpmWorld *w) {
 }
 
 /* Split items 0 .. n-1 with running costs cost[0 .. n] into T contiguous runs
- * of about equal cost: run t starts at *first (of Share t); entry T = n. */
+ * of about equal cost: run t starts at first[t]; first[T] = n. */
 static void split_runs(const double *cost, int n, int T, int *first) {
-    const size_t stride = sizeof(Share) / sizeof(int);
-    int o = 0, prev = 0;
+    int o = 0;
     for (int t = 0; t < T; t++) {
         double target = cost[n] * t / T;
         while (o < n && cost[o] < target) o++;
         /* the boundary nearest the target, never before the previous one */
-        if (t > 0 && o > prev && target - cost[o - 1] < cost[o] - target) o--;
-        if (t == 0) o = 0;
-        first[(size_t)t * stride] = prev = o;
+        if (t > 0 && o > first[t - 1] && target - cost[o - 1] < cost[o] - target) o--;
+        first[t] = t == 0 ? 0 : o;
     }
-    first[(size_t)T * stride] = n;
+    first[T] = n;
+}
+
+/* Split one phase's items (the occupied or the active blocks, keys[0 .. n-1]
+ * ascending, with base costs base[0 .. n-1]) among the T threads: each
+ * block's cost is its base cost times the time per unit of cost that the
+ * thread which last ran it measured. */
+static void split_phase(mpmStepScratch *s, int T, int ph, const int *keys, const double *base, int n, int measured) {
+    Share *sh = s->share;
+    double rate[MPM_MAX_THREADS_SPLIT];
+    for (int t = 0; measured && t < T; t++) {
+        rate[t] = sh[t].cost[ph] > 0.0 ? sh[t].busy[ph] / sh[t].cost[ph] : 0.0;
+        measured = rate[t] > 0.0;
+    }
+    double *cost = s->cost;
+    cost[0] = 0.0;
+    for (int o = 0, owner = 0; o < n; o++) {
+        double c = base[o];
+        if (measured) {
+            while (owner + 1 < T && keys[o] >= sh[owner + 1].key[ph]) owner++;
+            c *= rate[owner];
+        }
+        cost[o + 1] = cost[o] + c;
+    }
+    int first[MPM_MAX_THREADS_SPLIT + 1];
+    split_runs(cost, n, T, first);
+    for (int t = 0; t <= T; t++) {
+        sh[t].first[ph] = first[t];
+        sh[t].key[ph] = first[t] < n ? keys[first[t]] : s->nkeys;
+        double c = 0.0;
+        for (int o = first[t]; t < T && o < first[t + 1]; o++) c += base[o];
+        sh[t].cost[ph] = c;
+        sh[t].busy[ph] = 0.0;
+    }
 }
 
 /* Split the work of a team of T threads (T <= hist_threads) into contiguous
- * runs of blocks of about equal cost. Each thread then scatters, merges,
- * updates and moves the same region of the domain every substep, so the
- * particles, tiles and grid nodes it touches stay in its own core's cache
- * (with dynamic schedules they migrated between cores every stage, and the
- * scatter barely gained from a second thread). A block's cost is its particles
- * weighted by model, times the time per unit of cost that its previous owner
- * measured (scenes differ in what costs: splashes take the wall test, resting
- * sand is cheap, a shared machine slows one core): the split follows the
- * measured load. Particle and summation order do not depend on the split, so
+ * runs of blocks of about equal cost, for each phase on its own (a barrier
+ * ends each): the scatter (occupied blocks), the merge and grid update (active
+ * blocks) and the particle pass (the particles of runs of occupied blocks).
+ * Each thread then works on about the same region of the domain in every
+ * phase and substep, so the particles, tiles and grid nodes it touches stay in
+ * its own core's cache (with dynamic schedules they migrated between cores
+ * every stage, and the scatter barely gained from a second thread). A
+ * block's cost is a model estimate (its particles weighted by model; its own
+ * nodes plus the tiles it sums) times the time per unit of that estimate the
+ * thread that last ran it measured: the split follows the measured load
+ * (splashes take the wall test, resting sand is cheap, a shared machine slows
+ * one core). Particle and summation order do not depend on the split, so
  * results stay bit-identical whatever it is. */
 static void partition(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
     Share *sh = s->share;
     const int *start = w->block_count;
-    int n = start[s->nkeys];
     /* A particle's cost by model, relative to an inviscid fluid's (one-thread
      * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
      * 31.4, snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). */
-    float weight[MPM_MAX_MATERIALS];
+    double weight[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
         const mpmMaterialDef *md = &w->def.materials[m];
-        weight[m] = md->model == MPM_MODEL_SAND ? 1.5f : md->model == MPM_MODEL_SNOW ? 1.1f
-                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5f : 1.0f;
+        weight[m] = md->model == MPM_MODEL_SAND ? 1.5 : md->model == MPM_MODEL_SNOW ? 1.1
+                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5 : 1.0;
     }
-    /* the time per unit of cost each thread measured on its previous run */
-    double rate[MPM_MAX_THREADS_SPLIT];
-    int measured = s->split_for == T && T <= MPM_MAX_THREADS_SPLIT;
-    for (int t = 0; measured && t < T; t++) {
-        rate[t] = sh[t].cost > 0.0 ? sh[t].busy / sh[t].cost : 0.0;
-        measured = rate[t] > 0.0;
-    }
-    double *cost = s->cost;
-    cost[0] = 0.0;
-    for (int o = 0, owner = 0; o < s->nocc; o++) {
-        int k = s->occ[o];
+    double *base = s->cost + s->nkeys + 1;
+    int measured = s->split_for == T;
+    for (int o = 0; o < s->nocc; o++) {
         double c = 0.0;
-        for (int i = start[k]; i < start[k + 1]; i++) c += weight[w->p.mat[i]];
-        if (measured) {
-            while (owner + 1 < T && k >= sh[owner + 1].key) owner++;
-            c *= rate[owner];
-        }
-        cost[o + 1] = cost[o] + c;
+        for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
+        base[o] = c;
     }
-    split_runs(cost, s->nocc, T, &sh[0].occ);
-    for (int t = 0; t < T; t++) {
-        int o = sh[t].occ;
-        sh[t].key = o < s->nocc ? s->occ[o] : s->nkeys;
-        sh[t].p = o < s->nocc ? start[sh[t].key] : n;
-    }
-    /* The merge and grid update of an active block cost about its own nodes
-     * plus the tiles it sums: split the active list by that, on its own (its
-     * runs end within a block or two of the particle runs). */
-    cost[0] = 0.0;
+    split_phase(s, T, PHASE_SCATTER, s->occ, base, s->nocc, measured);
+    split_phase(s, T, PHASE_MOVE, s->occ, base, s->nocc, measured);
+    for (int t = 0; t <= T; t++) sh[t].p = sh[t].first[PHASE_MOVE] < s->nocc ? start[sh[t].key[PHASE_MOVE]] : w->p.count;
+    /* the merge and update of an active block: its own nodes and the tiles it sums */
     for (int q = 0; q < s->nactive; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx, tiles = 0;
         for (int y = by - 1; y <= by + 1; y++)
             for (int x = bx - 1; x <= bx + 1; x++)
                 if (x >= 0 && y >= 0 && x < w->nbx && y < w->nbands) tiles += s->tile_of[y * w->nbx + x] >= 0;
-        cost[q + 1] = cost[q] + 2.0 + tiles;
+        base[q] = 2.0 + tiles;
     }
-    split_runs(cost, s->nactive, T, &sh[0].act);
-    sh[T].p = n;
-    for (int t = 0; t < T; t++) {
-        /* each run's cost in the unit of the rates: model-weighted particles */
-        double c = 0.0;
-        for (int i = sh[t].p; i < sh[t + 1].p; i++) c += weight[w->p.mat[i]];
-        sh[t].cost = c;
-        sh[t].busy = 0.0;
-    }
+    split_phase(s, T, PHASE_GRID, s->active, base, s->nactive, measured);
     s->split_for = T;
     s->since_split = 0;
 }
 
 /* Called by the controller once per substep: split again when the threads'
- * measured times have drifted apart (the load moved), or when the team
- * changed. */
+ * measured times in some phase have drifted apart (the load moved), or when
+ * the team changed. */
 static void rebalance(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
     if (s->split_for != T) {
@@ -299,13 +309,18 @@ static void rebalance(mpmWorld *w, int T) {
         return;
     }
     if (T < 2 || ++s->since_split < 8) return;
-    double lo = INFINITY, hi = 0.0;
-    for (int t = 0; t < T; t++) {
-        double b = s->share[t].busy;
-        lo = b < lo ? b : lo;
-        hi = b > hi ? b : hi;
+    for (int ph = 0; ph < PHASES; ph++) {
+        double lo = INFINITY, hi = 0.0;
+        for (int t = 0; t < T; t++) {
+            double b = s->share[t].busy[ph];
+            lo = b < lo ? b : lo;
+            hi = b > hi ? b : hi;
+        }
+        if (hi > 1.04 * lo) {
+            partition(w, T);
+            return;
+        }
     }
-    if (hi > 1.04 * lo) partition(w, T);
 }
 
 /* ---- particle order ------------------------------------------------------------
@@ -323,6 +338,7 @@ static inline int particle_key(const mpmWorld *w, double x, double y) {
  * returns the team size that fits. */
 static int sort_reserve(mpmWorld *w, int nt) {
     mpmStepScratch *s = w->ss;
+    if (nt > MPM_MAX_THREADS_SPLIT) nt = MPM_MAX_THREADS_SPLIT;
     if (nt > s->hist_threads) {
         int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
         if (!h) return s->hist_threads;
@@ -614,7 +630,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
-    for (int o = s->share[me].occ; o < s->share[me + 1].occ; o++) {
+    for (int o = s->share[me].first[PHASE_SCATTER]; o < s->share[me + 1].first[PHASE_SCATTER]; o++) {
         int k = s->occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
@@ -626,7 +642,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
             else p2g_batch(w, t, i, n, dt, tile, ox, oy);
         }
     }
-    s->share[me].busy += omp_get_wtime() - t0;
+    s->share[me].busy[PHASE_SCATTER] += omp_get_wtime() - t0;
 #pragma omp barrier
 }
 
@@ -658,14 +674,16 @@ static void p2g_merge_block(mpmWorld *w, int k) {
 
 /* Stage 1 on the team: sort if the particles drifted, scatter, merge. The
  * merge ends without a barrier: stage 2 updates the same blocks (this
- * thread's run of the active list), merged by this thread itself. */
+ * thread's grid run of the active list), merged by this thread itself. */
 static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
     if (sort_now) sort_team(w);
     if (w->ss->nomem) return;
     p2g_scatter(w, t, dt);
-    const mpmStepScratch *s = w->ss;
+    mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
-    for (int a = s->share[me].act; a < s->share[me + 1].act; a++) p2g_merge_block(w, s->active[a]);
+    const double t0 = omp_get_wtime();
+    for (int a = s->share[me].first[PHASE_GRID]; a < s->share[me + 1].first[PHASE_GRID]; a++) p2g_merge_block(w, s->active[a]);
+    s->share[me].busy[PHASE_GRID] += omp_get_wtime() - t0;
 }
 
 void mpm__stage_p2g(mpmWorld *w, float dt) {
@@ -708,10 +726,11 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
  * of nodes whose velocity is not finite. */
 static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
-    const mpmStepScratch *s = w->ss;
+    mpmStepScratch *s = w->ss;
     int bad = 0;
     const int me = omp_get_thread_num();
-    for (int q = s->share[me].act; q < s->share[me + 1].act; q++) {
+    const double t0 = omp_get_wtime();
+    for (int q = s->share[me].first[PHASE_GRID]; q < s->share[me + 1].first[PHASE_GRID]; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
         int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
         int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
@@ -733,6 +752,7 @@ static int grid_update_team(mpmWorld *w, float dt) {
             }
         }
     }
+    s->share[me].busy[PHASE_GRID] += omp_get_wtime() - t0;
     return bad;
 }
 
@@ -983,7 +1003,7 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *a
     for (int i0 = sh[me].p; i0 < end; i0 += MPM_BATCH) /* this thread's particles (partition) */
         bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                      : g2p_update_batch(w, t, i0, end - i0, dt, &e);
-    sh[me].busy += omp_get_wtime() - t0;
+    sh[me].busy[PHASE_MOVE] += omp_get_wtime() - t0;
 #pragma omp critical(mpm_extremes)
     extremes_merge(all, &e);
     return bad;
@@ -1055,6 +1075,23 @@ int mpm_world_step(mpmWorld *w, float dt) {
     for (;;) {
 #pragma omp single
         {
+            if (go) {
+                /* the substep just done (go is still its flag): its speeds set
+                 * the next bound; its bookkeeping. Done here rather than in a
+                 * single of its own to save a barrier per substep. */
+                extremes_speeds(w, &all, &vmax, &cmax);
+                w->drift += vmax * h * w->inv_dx;
+                taken++;
+                w->stats.total_substeps++;
+                w->stats.time += h;
+                w->stats.last_substep = h;
+                left = kleft > 1.0 ? left - h : 0.0;
+                if (part_bad) {
+                    status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
+                                       part_bad);
+                    left = 0.0;
+                }
+            }
             /* the controller: equal substeps over what is left, each within the
              * current CFL bound */
             go = 0;
@@ -1090,21 +1127,6 @@ int mpm_world_step(mpmWorld *w, float dt) {
             part_bad += bad;
         }
 #pragma omp barrier
-#pragma omp single
-        {
-            extremes_speeds(w, &all, &vmax, &cmax);
-            w->drift += vmax * h * w->inv_dx;
-            taken++;
-            w->stats.total_substeps++;
-            w->stats.time += h;
-            w->stats.last_substep = h;
-            left = kleft > 1.0 ? left - h : 0.0;
-            if (part_bad) {
-                status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
-                                   part_bad);
-                left = 0.0;
-            }
-        }
     }
     if (w->ss->nomem) {
         w->ss->nomem = 0;
