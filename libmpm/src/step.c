@@ -647,13 +647,14 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
 }
 
 /* Stage 1b for active block k: its nodes = the sum of the tiles that cover it,
- * in a fixed order (neighbour blocks row by row). */
-static void p2g_merge_block(mpmWorld *w, int k) {
+ * in a fixed order (neighbour blocks row by row), as {m, px, py, mu} per node
+ * into out (the block's first node; rows ostride nodes apart). */
+static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride) {
     const mpmStepScratch *s = w->ss;
     int bx = k % w->nbx, by = k / w->nbx;
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
     int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
-    zero_block(w, k);
+    for (int y = y0; y < y1; y++) memset(out + 4 * (size_t)(y - y0) * ostride, 0, sizeof(float) * 4 * (size_t)(x1 - x0));
     for (int ny = by - 1; ny <= by + 1; ny++) {
         for (int nx = bx - 1; nx <= bx + 1; nx++) {
             if (nx < 0 || ny < 0 || nx >= w->nbx || ny >= w->nbands) continue;
@@ -664,7 +665,7 @@ static void p2g_merge_block(mpmWorld *w, int k) {
             int xa = x0 > ox ? x0 : ox, xb = x1 < ox + TILE ? x1 : ox + TILE;
             int ya = y0 > oy ? y0 : oy, yb = y1 < oy + TILE ? y1 : oy + TILE;
             for (int y = ya; y < yb; y++) {
-                float *g = (float *)(w->grid + (size_t)y * w->nx + xa);
+                float *g = out + 4 * ((size_t)(y - y0) * ostride + (size_t)(xa - x0));
                 const float *tr = tile + 4 * ((size_t)(y - oy) * TILE + (size_t)(xa - ox));
                 for (int j = 0; j < 4 * (xb - xa); j++) g[j] += tr[j];
             }
@@ -672,20 +673,16 @@ static void p2g_merge_block(mpmWorld *w, int k) {
     }
 }
 
-/* Stage 1 on the team: sort if the particles drifted, scatter, merge. The
- * merge ends without a barrier: stage 2 updates the same blocks (this
- * thread's grid run of the active list), merged by this thread itself. */
+/* Stage 1 on the team: sort if the particles drifted, then scatter (ends
+ * with a barrier). The merge of the tiles runs block by block inside stage 2. */
 static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
     if (sort_now) sort_team(w);
     if (w->ss->nomem) return;
     p2g_scatter(w, t, dt);
-    mpmStepScratch *s = w->ss;
-    const int me = omp_get_thread_num();
-    const double t0 = omp_get_wtime();
-    for (int a = s->share[me].first[PHASE_GRID]; a < s->share[me + 1].first[PHASE_GRID]; a++) p2g_merge_block(w, s->active[a]);
-    s->share[me].busy[PHASE_GRID] += omp_get_wtime() - t0;
 }
 
+/* Stage 1 alone, for the conservation tests: the merged mass and momentum
+ * land in w->grid. */
 void mpm__stage_p2g(mpmWorld *w, float dt) {
     MatTable t;
     mat_table(w, &t);
@@ -695,6 +692,13 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
 #pragma omp single
         if (!sort_now && w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
         p2g_team(w, &t, dt, sort_now);
+        const mpmStepScratch *s = w->ss;
+        const int me = omp_get_thread_num();
+        for (int a = s->share[me].first[PHASE_GRID]; !s->nomem && a < s->share[me + 1].first[PHASE_GRID]; a++) {
+            int k = s->active[a];
+            p2g_merge_block(w, k, (float *)(w->grid + (size_t)(k / w->nbx) * MPM_BLOCK * w->nx + (size_t)(k % w->nbx) * MPM_BLOCK),
+                            (size_t)w->nx);
+        }
     }
 }
 
@@ -722,7 +726,9 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
     }
 }
 
-/* Stage 2 on the team (schedule: see p2g_team). Returns this thread's count
+/* Stage 2 on the team: for each of this thread's active blocks, merge its
+ * tiles (stage 1b) into a block-sized buffer, then momentum to velocity,
+ * gravity and the solid boundaries, into gvx/gvy. Returns this thread's count
  * of nodes whose velocity is not finite. */
 static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
@@ -730,14 +736,15 @@ static int grid_update_team(mpmWorld *w, float dt) {
     int bad = 0;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
+    mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
     for (int q = s->share[me].first[PHASE_GRID]; q < s->share[me + 1].first[PHASE_GRID]; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
         int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
         int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
+        p2g_merge_block(w, k, (float *)merged, MPM_BLOCK);
         for (int y = y0; y < y1; y++) {
-            const mpmGridNode *row = w->grid + (size_t)y * w->nx;
             for (int x = x0; x < x1; x++) {
-                const mpmGridNode *g = row + x;
+                const mpmGridNode *g = merged + (y - y0) * MPM_BLOCK + (x - x0);
                 size_t id = (size_t)y * w->nx + x;
                 if (g->m <= 0.0f) {
                     s->gvx[id] = s->gvy[id] = 0.0f;
