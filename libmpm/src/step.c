@@ -70,17 +70,28 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
  * occupied blocks occ[first[SCATTER]] up to share[t+1]'s, merges and updates
  * active blocks active[first[GRID]] .., and moves particles p .. share[t+1].p
  * (the particles of occupied blocks from first[MOVE]); entry T holds the
- * ends. Each thread adds its own busy times every substep: a Share per cache
- * line pair. */
+ * ends. Each thread writes its own busy times and extremes every substep:
+ * a Share per four cache lines. */
+/* Largest particle speed and wave speed. The wave speed of a particle depends
+ * only on its material and, monotonically, on its j field (mpm__wave_speed_j),
+ * so its maximum over the particles is reached at the smallest or the largest j
+ * of some material: tracking those extremes gives exactly the per-particle max. */
+typedef struct Extremes {
+    float v2;
+    float jlo[MPM_MAX_MATERIALS], jhi[MPM_MAX_MATERIALS];
+} Extremes;
+
 enum { PHASE_SCATTER, PHASE_GRID, PHASE_MOVE, PHASES };
 typedef struct Share {
-    int first[PHASES]; /* first item of the run */
-    int key[PHASES];   /* its block key (nkeys if the run is empty) */
-    int p;             /* first particle of the move run */
     double cost[PHASES]; /* the run's model cost when split */
     double busy[PHASES]; /* seconds this thread has spent on the run since */
-    char pad[128 - 7 * sizeof(int) - 6 * sizeof(double)];
+    int first[PHASES];   /* first item of the run */
+    int key[PHASES];     /* its block key (nkeys if the run is empty) */
+    int p;               /* first particle of the move run */
+    Extremes ext;        /* this thread's speed and J extremes of the last particle pass */
+    char pad[256 - 6 * sizeof(double) - 7 * sizeof(int) - sizeof(Extremes)];
 } Share;
+typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
 struct mpmStepScratch {
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
@@ -824,14 +835,6 @@ static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c
     return bad;
 }
 
-/* Largest particle speed and wave speed. The wave speed of a particle depends
- * only on its material and, monotonically, on its j field (mpm__wave_speed_j),
- * so its maximum over the particles is reached at the smallest or the largest j
- * of some material: tracking those extremes gives exactly the per-particle max. */
-typedef struct Extremes {
-    float v2;
-    float jlo[MPM_MAX_MATERIALS], jhi[MPM_MAX_MATERIALS];
-} Extremes;
 
 static void extremes_init(Extremes *e) {
     e->v2 = 0.0f;
@@ -997,10 +1000,10 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
 }
 
 /* Stages 3 and 4 on the team, over every particle. Returns this thread's
- * count of particles whose deformation would have become non-finite, and
- * merges its speed and J extremes into *all (for the next substep's CFL bound).
+ * count of particles whose deformation would have become non-finite; leaves
+ * its speed and J extremes (for the next substep's CFL bound) in its Share.
  * Ends without a barrier. */
-static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *all) {
+static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
     Share *sh = w->ss->share;
     const int me = omp_get_thread_num(), end = sh[me + 1].p;
     const double t0 = omp_get_wtime();
@@ -1011,8 +1014,7 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Extremes *a
         bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                      : g2p_update_batch(w, t, i0, end - i0, dt, &e);
     sh[me].busy[PHASE_MOVE] += omp_get_wtime() - t0;
-#pragma omp critical(mpm_extremes)
-    extremes_merge(all, &e);
+    sh[me].ext = e;
     return bad;
 }
 
@@ -1077,7 +1079,6 @@ int mpm_world_step(mpmWorld *w, float dt) {
     double left = dt, kleft = 1.0;
     int taken = 0, status = MPM_OK, go = 0, sort_now = 0, grid_bad = 0, part_bad = 0;
     float h = 0.0f;
-    Extremes all;
 #pragma omp parallel num_threads(nt)
     for (;;) {
 #pragma omp single
@@ -1086,6 +1087,9 @@ int mpm_world_step(mpmWorld *w, float dt) {
                 /* the substep just done (go is still its flag): its speeds set
                  * the next bound; its bookkeeping. Done here rather than in a
                  * single of its own to save a barrier per substep. */
+                Extremes all;
+                extremes_init(&all);
+                for (int u = 0; u < omp_get_num_threads(); u++) extremes_merge(&all, &w->ss->share[u].ext);
                 extremes_speeds(w, &all, &vmax, &cmax);
                 w->drift += vmax * h * w->inv_dx;
                 taken++;
@@ -1116,7 +1120,6 @@ int mpm_world_step(mpmWorld *w, float dt) {
             sort_now = w->drift > 2.0f;
             if (!sort_now) rebalance(w, omp_get_num_threads());
             grid_bad = part_bad = 0;
-            extremes_init(&all);
         }
         if (!go) break;
         p2g_team(w, &t, h, sort_now);
@@ -1128,7 +1131,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
         }
 #pragma omp barrier
         if (grid_bad) break;
-        bad = g2p_update_team(w, &t, h, &all);
+        bad = g2p_update_team(w, &t, h);
         if (bad) {
 #pragma omp atomic
             part_bad += bad;
