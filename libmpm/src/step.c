@@ -66,12 +66,14 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define TILE 16
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
-/* Thread t's share of the work in each phase (see partition): it scatters
- * occupied blocks occ[first[SCATTER]] up to share[t+1]'s, merges and updates
- * active blocks active[first[GRID]] .., and moves particles p .. share[t+1].p
- * (the particles of occupied blocks from first[MOVE]); entry T holds the
- * ends. Each thread writes its own busy times and extremes every substep:
- * a Share per four cache lines. */
+/* Thread t's share of the work in each phase (see partition): its run of
+ * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s), of
+ * active blocks to merge and update (first[GRID] ..) and of occupied blocks
+ * whose particles it moves (first[MOVE] ..); entry T holds the ends. Each
+ * substep the runs are loaded into claim[] and taken in chunks, by the owner
+ * from the front and, once a thread has finished its own run, by it from the
+ * back of another's (see next_chunk). Each thread writes its own busy times,
+ * claims and extremes every substep: a Share per four cache lines. */
 /* Largest particle speed and wave speed. The wave speed of a particle depends
  * only on its material and, monotonically, on its j field (mpm__wave_speed_j),
  * so its maximum over the particles is reached at the smallest or the largest j
@@ -83,13 +85,13 @@ typedef struct Extremes {
 
 enum { PHASE_SCATTER, PHASE_GRID, PHASE_MOVE, PHASES };
 typedef struct Share {
-    double cost[PHASES]; /* the run's model cost when split */
-    double busy[PHASES]; /* seconds this thread has spent on the run since */
+    unsigned long long claim[PHASES]; /* this substep's untaken items [front, back), packed */
+    double done[PHASES]; /* model cost of the items this thread has run since the split */
+    double busy[PHASES]; /* seconds it has spent on them */
     int first[PHASES];   /* first item of the run */
     int key[PHASES];     /* its block key (nkeys if the run is empty) */
-    int p;               /* first particle of the move run */
     Extremes ext;        /* this thread's speed and J extremes of the last particle pass */
-    char pad[256 - 6 * sizeof(double) - 7 * sizeof(int) - sizeof(Extremes)];
+    char pad[256 - 9 * 8 - 6 * sizeof(int) - sizeof(Extremes)];
 } Share;
 typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
 struct mpmStepScratch {
@@ -113,7 +115,8 @@ struct mpmStepScratch {
     Share *share;         /* hist_threads + 1: the team's split of the work (partition) */
     int split_for;        /* the team size share was split for (0: none) */
     int since_split;      /* substeps since the last split */
-    double *cost;         /* 2 nkeys + 1: running and base costs of blocks (partition) */
+    double *cost;         /* nkeys + 1: running costs of blocks (partition) */
+    double *base_occ, *base_act; /* nkeys each: model cost of each occupied and active block */
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
     double *x, *y;
     float *f[NFLOAT];
@@ -123,7 +126,7 @@ struct mpmStepScratch {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->base_act); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -152,7 +155,9 @@ int mpm__step_alloc(mpmWorld *w) {
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
     s->hist_threads = 1;
     s->share = calloc(2, sizeof(Share));
-    s->cost = malloc(sizeof(double) * (2 * (size_t)s->nkeys + 1)); /* running costs, then base costs */
+    s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
+    s->base_occ = malloc(sizeof(double) * (size_t)s->nkeys);
+    s->base_act = malloc(sizeof(double) * (size_t)s->nkeys);
     s->sbase = malloc(sizeof(int) * cap);
     s->sfx = malloc(sizeof(float) * cap);
     s->sfy = malloc(sizeof(float) * cap);
@@ -161,7 +166,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->base_act && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -235,7 +240,7 @@ static void split_phase(mpmStepScratch *s, int T, int ph, const int *keys, const
     Share *sh = s->share;
     double rate[MPM_MAX_THREADS_SPLIT];
     for (int t = 0; measured && t < T; t++) {
-        rate[t] = sh[t].cost[ph] > 0.0 ? sh[t].busy[ph] / sh[t].cost[ph] : 0.0;
+        rate[t] = sh[t].done[ph] > 0.0 ? sh[t].busy[ph] / sh[t].done[ph] : 0.0;
         measured = rate[t] > 0.0;
     }
     double *cost = s->cost;
@@ -253,10 +258,7 @@ static void split_phase(mpmStepScratch *s, int T, int ph, const int *keys, const
     for (int t = 0; t <= T; t++) {
         sh[t].first[ph] = first[t];
         sh[t].key[ph] = first[t] < n ? keys[first[t]] : s->nkeys;
-        double c = 0.0;
-        for (int o = first[t]; t < T && o < first[t + 1]; o++) c += base[o];
-        sh[t].cost[ph] = c;
-        sh[t].busy[ph] = 0.0;
+        sh[t].done[ph] = sh[t].busy[ph] = 0.0;
     }
 }
 
@@ -276,7 +278,6 @@ static void split_phase(mpmStepScratch *s, int T, int ph, const int *keys, const
  * results stay bit-identical whatever it is. */
 static void partition(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
-    Share *sh = s->share;
     const int *start = w->block_count;
     /* A particle's cost by model, relative to an inviscid fluid's (one-thread
      * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
@@ -287,25 +288,23 @@ static void partition(mpmWorld *w, int T) {
         weight[m] = md->model == MPM_MODEL_SAND ? 1.5 : md->model == MPM_MODEL_SNOW ? 1.1
                   : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5 : 1.0;
     }
-    double *base = s->cost + s->nkeys + 1;
     int measured = s->split_for == T;
     for (int o = 0; o < s->nocc; o++) {
         double c = 0.0;
         for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
-        base[o] = c;
+        s->base_occ[o] = c;
     }
-    split_phase(s, T, PHASE_SCATTER, s->occ, base, s->nocc, measured);
-    split_phase(s, T, PHASE_MOVE, s->occ, base, s->nocc, measured);
-    for (int t = 0; t <= T; t++) sh[t].p = sh[t].first[PHASE_MOVE] < s->nocc ? start[sh[t].key[PHASE_MOVE]] : w->p.count;
     /* the merge and update of an active block: its own nodes and the tiles it sums */
     for (int q = 0; q < s->nactive; q++) {
         int k = s->active[q], bx = k % w->nbx, by = k / w->nbx, tiles = 0;
         for (int y = by - 1; y <= by + 1; y++)
             for (int x = bx - 1; x <= bx + 1; x++)
                 if (x >= 0 && y >= 0 && x < w->nbx && y < w->nbands) tiles += s->tile_of[y * w->nbx + x] >= 0;
-        base[q] = 2.0 + tiles;
+        s->base_act[q] = 2.0 + tiles;
     }
-    split_phase(s, T, PHASE_GRID, s->active, base, s->nactive, measured);
+    split_phase(s, T, PHASE_SCATTER, s->occ, s->base_occ, s->nocc, measured);
+    split_phase(s, T, PHASE_MOVE, s->occ, s->base_occ, s->nocc, measured);
+    split_phase(s, T, PHASE_GRID, s->active, s->base_act, s->nactive, measured);
     s->split_for = T;
     s->since_split = 0;
 }
@@ -332,6 +331,50 @@ static void rebalance(mpmWorld *w, int T) {
             return;
         }
     }
+}
+
+/* ---- work claiming ---------------------------------------------------------------
+ * Each thread's run of a phase is loaded into its claim word as [front, back).
+ * The owner takes chunks from the front (in order: its own region, its own
+ * cache); a thread that has finished its run takes chunks from the back of
+ * another's, so a thread slowed down (a busy machine, an uneven substep) is
+ * helped instead of waited for at the phase's barrier. Which thread runs an
+ * item never changes a result: every item writes only its own outputs. */
+static unsigned long long claim_pack(int front, int back) {
+    return ((unsigned long long)(unsigned)front << 32) | (unsigned)back;
+}
+
+/* Load every thread's runs for the coming substep (before the barrier that
+ * starts it). */
+static void claims_reset(mpmStepScratch *s, int T) {
+    for (int t = 0; t < T; t++)
+        for (int ph = 0; ph < PHASES; ph++) s->share[t].claim[ph] = claim_pack(s->share[t].first[ph], s->share[t + 1].first[ph]);
+}
+
+/* Take up to `chunk` items [*lo, *hi) of a claim word, from its front or back. */
+static int claim_take(unsigned long long *word, int chunk, int from_back, int *lo, int *hi) {
+    unsigned long long old = __atomic_load_n(word, __ATOMIC_RELAXED);
+    for (;;) {
+        int f = (int)(old >> 32), b = (int)(unsigned)(old & 0xffffffffu);
+        if (f >= b) return 0;
+        int nf = f, nb = b;
+        if (from_back) nb = b - chunk > f ? b - chunk : f;
+        else nf = f + chunk < b ? f + chunk : b;
+        if (__atomic_compare_exchange_n(word, &old, claim_pack(nf, nb), 0, __ATOMIC_ACQ_REL, __ATOMIC_RELAXED)) {
+            *lo = from_back ? nb : f;
+            *hi = from_back ? b : nf;
+            return 1;
+        }
+    }
+}
+
+/* The next chunk of phase ph for thread me: from its own run, then stolen. */
+static int next_chunk(mpmStepScratch *s, int me, int ph, int chunk, int *lo, int *hi) {
+    const int T = omp_get_num_threads();
+    if (claim_take(&s->share[me].claim[ph], chunk, 0, lo, hi)) return 1;
+    for (int d = 1; d < T; d++)
+        if (claim_take(&s->share[(me + d) % T].claim[ph], chunk, 1, lo, hi)) return 1;
+    return 0;
 }
 
 /* ---- particle order ------------------------------------------------------------
@@ -420,6 +463,7 @@ static void sort_team(mpmWorld *w) {
         }
         update_blocks(w);
         partition(w, T);
+        claims_reset(s, T);
         w->drift = 0.0f;
     }
 }
@@ -641,8 +685,10 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
-    for (int o = s->share[me].first[PHASE_SCATTER]; o < s->share[me + 1].first[PHASE_SCATTER]; o++) {
+    double done = 0.0;
+    for (int o, end; next_chunk(s, me, PHASE_SCATTER, 1, &o, &end);) {
         int k = s->occ[o];
+        done += s->base_occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
         memset(tile, 0, sizeof(float) * TILE_FLOATS);
@@ -654,6 +700,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
         }
     }
     s->share[me].busy[PHASE_SCATTER] += omp_get_wtime() - t0;
+    s->share[me].done[PHASE_SCATTER] += done;
 #pragma omp barrier
 }
 
@@ -701,7 +748,10 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
 #pragma omp parallel num_threads(nt)
     {
 #pragma omp single
-        if (!sort_now && w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
+        if (!sort_now) {
+            if (w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
+            claims_reset(w->ss, omp_get_num_threads());
+        }
         p2g_team(w, &t, dt, sort_now);
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
@@ -737,40 +787,51 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
     }
 }
 
-/* Stage 2 on the team: for each of this thread's active blocks, merge its
- * tiles (stage 1b) into a block-sized buffer, then momentum to velocity,
- * gravity and the solid boundaries, into gvx/gvy. Returns this thread's count
- * of nodes whose velocity is not finite. */
+/* Stage 2 for active block k: merge its tiles (stage 1b) into a block-sized
+ * buffer, then momentum to velocity, gravity and the solid boundaries, into
+ * gvx/gvy. Returns its count of nodes whose velocity is not finite. */
+static int grid_update_block(mpmWorld *w, int k, float gx, float gy) {
+    mpmStepScratch *s = w->ss;
+    mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
+    int bx = k % w->nbx, by = k / w->nbx, bad = 0;
+    int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
+    int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
+    p2g_merge_block(w, k, (float *)merged, MPM_BLOCK);
+    for (int y = y0; y < y1; y++) {
+        for (int x = x0; x < x1; x++) {
+            const mpmGridNode *g = merged + (y - y0) * MPM_BLOCK + (x - x0);
+            size_t id = (size_t)y * w->nx + x;
+            if (g->m <= 0.0f) {
+                s->gvx[id] = s->gvy[id] = 0.0f;
+                continue;
+            }
+            float vx = g->px / g->m + gx, vy = g->py / g->m + gy;
+            if (w->solid[id] || w->normal[2 * id] != 0.0f || w->normal[2 * id + 1] != 0.0f)
+                boundary(w, w->normal[2 * id], w->normal[2 * id + 1], w->def.friction + g->mu / g->m, &vx, &vy);
+            bad += !(mpm__finite(vx) && mpm__finite(vy));
+            s->gvx[id] = vx;
+            s->gvy[id] = vy;
+        }
+    }
+    return bad;
+}
+
+/* Stage 2 on the team: the active blocks, in chunks of 4 (see next_chunk).
+ * Returns this thread's count of nodes whose velocity is not finite. */
 static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     mpmStepScratch *s = w->ss;
-    int bad = 0;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
-    mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
-    for (int q = s->share[me].first[PHASE_GRID]; q < s->share[me + 1].first[PHASE_GRID]; q++) {
-        int k = s->active[q], bx = k % w->nbx, by = k / w->nbx;
-        int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
-        int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
-        p2g_merge_block(w, k, (float *)merged, MPM_BLOCK);
-        for (int y = y0; y < y1; y++) {
-            for (int x = x0; x < x1; x++) {
-                const mpmGridNode *g = merged + (y - y0) * MPM_BLOCK + (x - x0);
-                size_t id = (size_t)y * w->nx + x;
-                if (g->m <= 0.0f) {
-                    s->gvx[id] = s->gvy[id] = 0.0f;
-                    continue;
-                }
-                float vx = g->px / g->m + gx, vy = g->py / g->m + gy;
-                if (w->solid[id] || w->normal[2 * id] != 0.0f || w->normal[2 * id + 1] != 0.0f)
-                    boundary(w, w->normal[2 * id], w->normal[2 * id + 1], w->def.friction + g->mu / g->m, &vx, &vy);
-                bad += !(mpm__finite(vx) && mpm__finite(vy));
-                s->gvx[id] = vx;
-                s->gvy[id] = vy;
-            }
+    double done = 0.0;
+    int bad = 0;
+    for (int q0, q1; next_chunk(s, me, PHASE_GRID, 4, &q0, &q1);)
+        for (int q = q0; q < q1; q++) {
+            done += s->base_act[q];
+            bad += grid_update_block(w, s->active[q], gx, gy);
         }
-    }
     s->share[me].busy[PHASE_GRID] += omp_get_wtime() - t0;
+    s->share[me].done[PHASE_GRID] += done;
     return bad;
 }
 
@@ -1004,16 +1065,24 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
  * its speed and J extremes (for the next substep's CFL bound) in its Share.
  * Ends without a barrier. */
 static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
-    Share *sh = w->ss->share;
-    const int me = omp_get_thread_num(), end = sh[me + 1].p;
+    mpmStepScratch *s = w->ss;
+    Share *sh = s->share;
+    const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
+    double done = 0.0;
     int bad = 0;
     Extremes e;
     extremes_init(&e);
-    for (int i0 = sh[me].p; i0 < end; i0 += MPM_BATCH) /* this thread's particles (partition) */
-        bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
-                                     : g2p_update_batch(w, t, i0, end - i0, dt, &e);
+    /* chunks of 4 occupied blocks: their particles are one contiguous range */
+    for (int o0, o1; next_chunk(s, me, PHASE_MOVE, 4, &o0, &o1);) {
+        const int end = w->block_count[s->occ[o1 - 1] + 1];
+        for (int o = o0; o < o1; o++) done += s->base_occ[o];
+        for (int i0 = w->block_count[s->occ[o0]]; i0 < end; i0 += MPM_BATCH)
+            bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
+                                         : g2p_update_batch(w, t, i0, end - i0, dt, &e);
+    }
     sh[me].busy[PHASE_MOVE] += omp_get_wtime() - t0;
+    sh[me].done[PHASE_MOVE] += done;
     sh[me].ext = e;
     return bad;
 }
@@ -1118,7 +1187,10 @@ int mpm_world_step(mpmWorld *w, float dt) {
                 }
             }
             sort_now = w->drift > 2.0f;
-            if (!sort_now) rebalance(w, omp_get_num_threads());
+            if (!sort_now) {
+                rebalance(w, omp_get_num_threads());
+                claims_reset(w->ss, omp_get_num_threads());
+            }
             grid_bad = part_bad = 0;
         }
         if (!go) break;
