@@ -163,17 +163,20 @@ START_TEST(test_capacity_full_world_keeps_working) {
 END_TEST
 
 START_TEST(test_same_hash_for_any_thread_count) {
-    uint64_t h[3];
-    int threads[3] = {1, 2, 4};
+    /* 3 and 4 threads on this 2-core machine: threads are descheduled mid-phase,
+     * so others steal their work (step.c's next_chunk) and the split is
+     * rebalanced from noisy timings; none of it may change a bit */
+    uint64_t h[4];
+    int threads[4] = {1, 2, 3, 4};
     const int frames = test_loops(20, 5);
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < 4; k++) {
         mpmWorld *w = scene(threads[k]);
         for (int f = 0; f < frames; f++) ck_assert_int_gt(mpm_world_step(w, 1.0f / 60.0f), 0);
         h[k] = mpm_world_hash(w);
         mpm_world_destroy(w);
     }
-    ck_assert_msg(h[0] == h[1] && h[1] == h[2], "hashes differ: %llx %llx %llx", (unsigned long long)h[0],
-                  (unsigned long long)h[1], (unsigned long long)h[2]);
+    ck_assert_msg(h[0] == h[1] && h[1] == h[2] && h[2] == h[3], "hashes differ: %llx %llx %llx %llx",
+                  (unsigned long long)h[0], (unsigned long long)h[1], (unsigned long long)h[2], (unsigned long long)h[3]);
 }
 END_TEST
 
