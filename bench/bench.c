@@ -349,6 +349,14 @@ int main(int argc, char **argv) {
     else fprintf(stderr, "bench: cannot write %s; table only\n", csv);
 
     double water128_s[MAX_THREADS] = {0};
+    /* what the issue-6 targets need, at the 2-thread entry of -t (if any) */
+    int two = -1, one = -1;
+    for (int k = 0; k < nthreads; k++) {
+        if (threads[k] == 2 && two < 0) two = k;
+        if (threads[k] == 1 && one < 0) one = k;
+    }
+    double t_mpss[NSCENES], t_ms[NSCENES], t_speedup[NSCENES], t_sparse = -1.0;
+    int t_have[NSCENES] = {0};
     int failed = 0;
     for (int s = 0; s < NSCENES; s++) {
         const Scene *sc = &scenes[s];
@@ -374,6 +382,13 @@ int main(int argc, char **argv) {
             if (!strcmp(sc->name, "water128")) water128_s[k] = r->seconds;
             if (!strcmp(sc->name, "sparse") && water128_s[k] > 0.0)
                 snprintf(note, sizeof note, "%.2fx the time of water128", r->seconds / water128_s[k]);
+            if (k == two) {
+                t_have[s] = 1;
+                t_mpss[s] = mpss;
+                t_ms[s] = msf;
+                t_speedup[s] = one == 0 ? sp : -1.0;
+                if (!strcmp(sc->name, "sparse") && water128_s[k] > 0.0) t_sparse = r->seconds / water128_s[k];
+            }
             printf("%-9s %6d %3d %8lld %9.2f %8.3f %8.2f %8.2f %8.2f %6.2fx %5s  %s\n", sc->name, r->particles, threads[k],
                    r->substeps, msf, r->seconds, mpss, best, percpu, sp, det ? "same" : "DIFF", note);
             if (out)
@@ -382,6 +397,45 @@ int main(int argc, char **argv) {
                         (unsigned long long)r->hash);
         }
         fflush(stdout);
+    }
+    if (two >= 0) {
+        /* the issue-6 targets, judged on this run's 2-thread medians */
+        printf("\nissue-6 targets, 2 threads (this run's medians):\n");
+        int met = 0, all = 0;
+        for (int q = 0; q < NSCENES; q++) {
+            if (!t_have[q]) continue;
+            const char *nm = scenes[q].name;
+            char what[64], got[32];
+            int ok;
+            if (!strcmp(nm, "water128") || !strcmp(nm, "water256") || !strcmp(nm, "mixed")) {
+                double need = strcmp(nm, "mixed") ? 60.0 : 25.0;
+                snprintf(what, sizeof what, "%s >= %.0f M particle-substeps/s", nm, need);
+                snprintf(got, sizeof got, "%.1f M", t_mpss[q]);
+                ok = t_mpss[q] >= need;
+            } else if (!strcmp(nm, "game")) {
+                snprintf(what, sizeof what, "game <= 10 ms per 1/60 s frame");
+                snprintf(got, sizeof got, "%.2f ms", t_ms[q]);
+                ok = t_ms[q] <= 10.0;
+            } else if (!strcmp(nm, "sparse") && t_sparse > 0.0) {
+                snprintf(what, sizeof what, "sparse <= 1.3x the time of water128");
+                snprintf(got, sizeof got, "%.2fx", t_sparse);
+                ok = t_sparse <= 1.3;
+            } else {
+                continue;
+            }
+            printf("  %-40s %10s  %s\n", what, got, ok ? "met" : "NOT MET");
+            met += ok;
+            all++;
+            if (t_speedup[q] > 0.0) {
+                snprintf(what, sizeof what, "%s speedup 1 -> 2 threads >= 1.8x", nm);
+                snprintf(got, sizeof got, "%.2fx", t_speedup[q]);
+                ok = t_speedup[q] >= 1.8;
+                printf("  %-40s %10s  %s\n", what, got, ok ? "met" : "NOT MET");
+                met += ok;
+                all++;
+            }
+        }
+        printf("  %d of %d met\n", met, all);
     }
     if (out) {
         fclose(out);
