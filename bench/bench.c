@@ -1,6 +1,11 @@
 /* libmpm benchmark (issue 6), through the public API only.
  *
- *   build/bench [-r runs] [-t t1,t2,...] [-s scene,...] [-l level] [-o out.csv] [-q]
+ *   build/bench [-r runs] [-t t1,t2,...] [-s scene,...] [-l level] [-o out.csv] [-p]
+ *
+ * -p: instead, the machine's own two-core ceiling for each scene: one
+ * single-threaded world alone against two single-threaded worlds stepped at the
+ * same time from two threads (no sharing at all between them), runs
+ * interleaved; prints their combined throughput over the lone one's.
  *
  * Scenes:
  *   water128  the mpm88 scene: 8192 water particles in a square block
@@ -309,14 +314,71 @@ static int wanted(const char *list, const char *name) {
     return 0;
 }
 
+/* Two single-threaded worlds of one scene stepped at once, one per thread,
+ * timed together after both warmed up: their combined throughput, Mpss. */
+static double pair_once(const Scene *sc, const char *level) {
+    double work[2] = {0.0, 0.0}, t[2] = {0.0, 0.0};
+#pragma omp parallel num_threads(2)
+    {
+        int me = omp_get_thread_num();
+        mpmWorld *w = NULL;
+        int n = sc->build(&w, 1, level);
+        if (n >= 0) {
+            for (int f = 0; f < sc->warm_frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+        }
+#pragma omp barrier
+        if (n >= 0) {
+            mpmStats st;
+            mpm_world_get_stats(w, &st);
+            long long s0 = st.total_substeps;
+            double t0 = omp_get_wtime();
+            for (int f = 0; f < sc->frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+            t[me] = omp_get_wtime() - t0;
+            mpm_world_get_stats(w, &st);
+            work[me] = (double)n * (double)(st.total_substeps - s0) * 1e-6;
+            mpm_world_destroy(w);
+        }
+    }
+    double wall = t[0] > t[1] ? t[0] : t[1];
+    return wall > 0.0 ? (work[0] + work[1]) / wall : 0.0;
+}
+
+static void pair_ceiling(const char *only, int runs, const char *level) {
+    printf("two-core ceiling: one 1-thread world alone vs two 1-thread worlds at once (median of %d interleaved runs)\n\n", runs);
+    printf("%-9s %12s %14s %8s\n", "scene", "alone Mpss", "two, sum Mpss", "ratio");
+    for (int s = 0; s < NSCENES; s++) {
+        const Scene *sc = &scenes[s];
+        if (!wanted(only, sc->name)) continue;
+        double one[MAX_RUNS], two[MAX_RUNS], ratio[MAX_RUNS];
+        Result r;
+        memset(&r, 0, sizeof r);
+        int k = 0;
+        for (; k < runs; k++) {
+            double wall, cpu;
+            if (!run_once(sc, 1, level, &wall, &cpu, &r, k == 0)) break;
+            one[k] = (double)r.particles * (double)r.substeps * 1e-6 / wall;
+            two[k] = pair_once(sc, level);
+            ratio[k] = two[k] / one[k];
+        }
+        if (k < runs) {
+            printf("%-9s skipped (cannot read %s)\n", sc->name, level);
+            continue;
+        }
+        double a = median(one, runs), b = median(two, runs), q = median(ratio, runs);
+        printf("%-9s %12.2f %14.2f %7.2fx\n", sc->name, a, b, q);
+        fflush(stdout);
+    }
+}
+
 int main(int argc, char **argv) {
-    int runs = 5, nthreads = 2, threads[MAX_THREADS] = {1, 2};
+    int runs = 5, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
     const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv";
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);
         else if (!strcmp(argv[a], "-s") && a + 1 < argc) only = argv[++a];
         else if (!strcmp(argv[a], "-l") && a + 1 < argc) level = argv[++a];
         else if (!strcmp(argv[a], "-o") && a + 1 < argc) csv = argv[++a];
+        else if (!strcmp(argv[a], "-p")) pair = 1;
         else if (!strcmp(argv[a], "-t") && a + 1 < argc) {
             nthreads = 0;
             for (char *p = argv[++a]; *p && nthreads < MAX_THREADS;) {
@@ -325,7 +387,7 @@ int main(int argc, char **argv) {
                 else break;
             }
         } else {
-            fprintf(stderr, "usage: %s [-r runs] [-t 1,2] [-s water128,water256,mixed,sparse,game] [-l level] [-o csv]\n",
+            fprintf(stderr, "usage: %s [-r runs] [-t 1,2] [-s water128,water256,mixed,sparse,game] [-l level] [-o csv] [-p]\n",
                     argv[0]);
             return 2;
         }
@@ -333,6 +395,11 @@ int main(int argc, char **argv) {
     if (runs < 1) runs = 1;
     if (runs > MAX_RUNS) runs = MAX_RUNS;
     if (nthreads < 1) return 2;
+    if (pair) {
+        printf("libmpm %s benchmark (OpenMP max %d, %d procs)\n", mpm_version(), omp_get_max_threads(), omp_get_num_procs());
+        pair_ceiling(only, runs, level);
+        return 0;
+    }
 
     printf("libmpm %s benchmark: median of %d runs, threads", mpm_version(), runs);
     for (int k = 0; k < nthreads; k++) printf(" %d", threads[k]);
