@@ -67,9 +67,9 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
 /* Thread t's share of the work in each phase (see partition): its run of
- * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s), of
- * active blocks to merge and update (first[GRID] ..) and of occupied blocks
- * whose particles it moves (first[MOVE] ..); entry T holds the ends. Each
+ * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s) and
+ * whose particles it moves (first[MOVE], the same), and of active blocks to
+ * merge and update (first[GRID] ..); entry T holds the ends. Each
  * substep the runs are loaded into claim[] and taken in chunks, by the owner
  * from the front and, once a thread has finished its own run, by it from the
  * back of another's (see next_chunk). Each thread writes its own busy times,
@@ -88,10 +88,11 @@ typedef struct Share {
     unsigned long long claim[PHASES]; /* this substep's untaken items [front, back), packed */
     double done[PHASES]; /* model cost of the items this thread has run since the split */
     double busy[PHASES]; /* seconds it has spent on them */
+    double stolen;       /* cost of the scatter and particle items it took from others' runs */
     int first[PHASES];   /* first item of the run */
-    int key[PHASES];     /* its block key (nkeys if the run is empty) */
+    int key;             /* the run's first block key (nkeys if empty) */
     Extremes ext;        /* this thread's speed and J extremes of the last particle pass */
-    char pad[256 - 9 * 8 - 6 * sizeof(int) - sizeof(Extremes)];
+    char pad[256 - 10 * 8 - 4 * sizeof(int) - sizeof(Extremes)];
 } Share;
 typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
 struct mpmStepScratch {
@@ -232,52 +233,24 @@ static void split_runs(const double *cost, int n, int T, int *first) {
     first[T] = n;
 }
 
-/* Split one phase's items (the occupied or the active blocks, keys[0 .. n-1]
- * ascending, with base costs base[0 .. n-1]) among the T threads: each
- * block's cost is its base cost times the time per unit of cost that the
- * thread which last ran it measured. */
-static void split_phase(mpmStepScratch *s, int T, int ph, const int *keys, const double *base, int n, int measured) {
-    Share *sh = s->share;
-    double rate[MPM_MAX_THREADS_SPLIT];
-    for (int t = 0; measured && t < T; t++) {
-        rate[t] = sh[t].done[ph] > 0.0 ? sh[t].busy[ph] / sh[t].done[ph] : 0.0;
-        measured = rate[t] > 0.0;
-    }
-    double *cost = s->cost;
-    cost[0] = 0.0;
-    for (int o = 0, owner = 0; o < n; o++) {
-        double c = base[o];
-        if (measured) {
-            while (owner + 1 < T && keys[o] >= sh[owner + 1].key[ph]) owner++;
-            c *= rate[owner];
-        }
-        cost[o + 1] = cost[o] + c;
-    }
-    int first[MPM_MAX_THREADS_SPLIT + 1];
-    split_runs(cost, n, T, first);
-    for (int t = 0; t <= T; t++) {
-        sh[t].first[ph] = first[t];
-        sh[t].key[ph] = first[t] < n ? keys[first[t]] : s->nkeys;
-        sh[t].done[ph] = sh[t].busy[ph] = 0.0;
-    }
-}
-
 /* Split the work of a team of T threads (T <= hist_threads) into contiguous
- * runs of blocks of about equal cost, for each phase on its own (a barrier
- * ends each): the scatter (occupied blocks), the merge and grid update (active
- * blocks) and the particle pass (the particles of runs of occupied blocks).
- * Each thread then works on about the same region of the domain in every
- * phase and substep, so the particles, tiles and grid nodes it touches stay in
- * its own core's cache (with dynamic schedules they migrated between cores
- * every stage, and the scatter barely gained from a second thread). A
- * block's cost is a model estimate (its particles weighted by model; its own
- * nodes plus the tiles it sums) times the time per unit of that estimate the
- * thread that last ran it measured: the split follows the measured load
- * (splashes take the wall test, resting sand is cheap, a shared machine slows
- * one core). Particle and summation order do not depend on the split, so
- * results stay bit-identical whatever it is. */
+ * runs of blocks of about equal cost. Thread t scatters the occupied blocks of
+ * its run and moves their particles, and merges and updates the active blocks
+ * between its run's first key and the next's, so each thread works on one
+ * region of the domain in every phase and substep: the particles, tiles and
+ * grid nodes it touches stay in its own core's cache (with dynamic schedules
+ * they migrated between cores every stage, and the scatter barely gained from
+ * a second thread; with a split of its own per phase, the few blocks between
+ * the splits still migrated every substep). A block's cost is its particles
+ * weighted by model, times the time per unit of that cost its last owner
+ * measured in the scatter and particle pass: the split follows the measured
+ * load (splashes take the wall test, resting sand is cheap, a shared machine
+ * slows one core). What is left uneven within a phase is evened out by work
+ * stealing (next_chunk). Particle and summation order do not depend on the
+ * split, so results stay bit-identical whatever it is. */
 static void partition(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
+    Share *sh = s->share;
     const int *start = w->block_count;
     /* A particle's cost by model, relative to an inviscid fluid's (one-thread
      * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
@@ -288,7 +261,6 @@ static void partition(mpmWorld *w, int T) {
         weight[m] = md->model == MPM_MODEL_SAND ? 1.5 : md->model == MPM_MODEL_SNOW ? 1.1
                   : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5 : 1.0;
     }
-    int measured = s->split_for == T;
     for (int o = 0; o < s->nocc; o++) {
         double c = 0.0;
         for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
@@ -302,16 +274,42 @@ static void partition(mpmWorld *w, int T) {
                 if (x >= 0 && y >= 0 && x < w->nbx && y < w->nbands) tiles += s->tile_of[y * w->nbx + x] >= 0;
         s->base_act[q] = 2.0 + tiles;
     }
-    split_phase(s, T, PHASE_SCATTER, s->occ, s->base_occ, s->nocc, measured);
-    split_phase(s, T, PHASE_MOVE, s->occ, s->base_occ, s->nocc, measured);
-    split_phase(s, T, PHASE_GRID, s->active, s->base_act, s->nactive, measured);
+    /* each thread's measured time per unit of cost (over what it ran, its own
+     * or stolen) */
+    double rate[MPM_MAX_THREADS_SPLIT];
+    int measured = s->split_for == T;
+    for (int t = 0; measured && t < T; t++) {
+        double done = sh[t].done[PHASE_SCATTER] + sh[t].done[PHASE_MOVE];
+        rate[t] = done > 0.0 ? (sh[t].busy[PHASE_SCATTER] + sh[t].busy[PHASE_MOVE]) / done : 0.0;
+        measured = rate[t] > 0.0;
+    }
+    double *cost = s->cost;
+    cost[0] = 0.0;
+    for (int o = 0, owner = 0; o < s->nocc; o++) {
+        double c = s->base_occ[o];
+        if (measured) {
+            while (owner + 1 < T && s->occ[o] >= sh[owner + 1].key) owner++;
+            c *= rate[owner];
+        }
+        cost[o + 1] = cost[o] + c;
+    }
+    int first[MPM_MAX_THREADS_SPLIT + 1];
+    split_runs(cost, s->nocc, T, first);
+    for (int t = 0, a = 0; t <= T; t++) {
+        sh[t].key = first[t] < s->nocc ? s->occ[first[t]] : s->nkeys;
+        sh[t].first[PHASE_SCATTER] = sh[t].first[PHASE_MOVE] = first[t];
+        while (a < s->nactive && s->active[a] < sh[t].key) a++;
+        sh[t].first[PHASE_GRID] = t == 0 ? 0 : t == T ? s->nactive : a;
+        for (int ph = 0; ph < PHASES; ph++) sh[t].done[ph] = sh[t].busy[ph] = 0.0;
+        sh[t].stolen = 0.0;
+    }
     s->split_for = T;
     s->since_split = 0;
 }
 
-/* Called by the controller once per substep: split again when the threads'
- * measured times in some phase have drifted apart (the load moved), or when
- * the team changed. */
+/* Called by the controller once per substep: split again when the team
+ * changed, or when some thread has had to steal more than 3 % of the
+ * scatter and particle work (the load moved). */
 static void rebalance(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
     if (s->split_for != T) {
@@ -319,18 +317,13 @@ static void rebalance(mpmWorld *w, int T) {
         return;
     }
     if (T < 2 || ++s->since_split < 8) return;
-    for (int ph = 0; ph < PHASES; ph++) {
-        double lo = INFINITY, hi = 0.0;
-        for (int t = 0; t < T; t++) {
-            double b = s->share[t].busy[ph];
-            lo = b < lo ? b : lo;
-            hi = b > hi ? b : hi;
-        }
-        if (hi > 1.04 * lo) {
+    double done = 0.0;
+    for (int t = 0; t < T; t++) done += s->share[t].done[PHASE_SCATTER] + s->share[t].done[PHASE_MOVE];
+    for (int t = 0; t < T; t++)
+        if (s->share[t].stolen > 0.03 * done / T) {
             partition(w, T);
             return;
         }
-    }
 }
 
 /* ---- work claiming ---------------------------------------------------------------
@@ -368,12 +361,13 @@ static int claim_take(unsigned long long *word, int chunk, int from_back, int *l
     }
 }
 
-/* The next chunk of phase ph for thread me: from its own run, then stolen. */
+/* The next chunk of phase ph for thread me: from its own run (returns 1),
+ * then stolen (returns 2); 0 when every run is done. */
 static int next_chunk(mpmStepScratch *s, int me, int ph, int chunk, int *lo, int *hi) {
     const int T = omp_get_num_threads();
     if (claim_take(&s->share[me].claim[ph], chunk, 0, lo, hi)) return 1;
     for (int d = 1; d < T; d++)
-        if (claim_take(&s->share[(me + d) % T].claim[ph], chunk, 1, lo, hi)) return 1;
+        if (claim_take(&s->share[(me + d) % T].claim[ph], chunk, 1, lo, hi)) return 2;
     return 0;
 }
 
@@ -685,10 +679,11 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
-    double done = 0.0;
-    for (int o, end; next_chunk(s, me, PHASE_SCATTER, 1, &o, &end);) {
+    double done = 0.0, stolen = 0.0;
+    for (int o, end, got; (got = next_chunk(s, me, PHASE_SCATTER, 1, &o, &end));) {
         int k = s->occ[o];
         done += s->base_occ[o];
+        if (got == 2) stolen += s->base_occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
         memset(tile, 0, sizeof(float) * TILE_FLOATS);
@@ -701,6 +696,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
     }
     s->share[me].busy[PHASE_SCATTER] += omp_get_wtime() - t0;
     s->share[me].done[PHASE_SCATTER] += done;
+    s->share[me].stolen += stolen;
 #pragma omp barrier
 }
 
@@ -1069,20 +1065,24 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
     Share *sh = s->share;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
-    double done = 0.0;
+    double done = 0.0, stolen = 0.0;
     int bad = 0;
     Extremes e;
     extremes_init(&e);
     /* chunks of 4 occupied blocks: their particles are one contiguous range */
-    for (int o0, o1; next_chunk(s, me, PHASE_MOVE, 4, &o0, &o1);) {
+    for (int o0, o1, got; (got = next_chunk(s, me, PHASE_MOVE, 4, &o0, &o1));) {
         const int end = w->block_count[s->occ[o1 - 1] + 1];
-        for (int o = o0; o < o1; o++) done += s->base_occ[o];
+        double c = 0.0;
+        for (int o = o0; o < o1; o++) c += s->base_occ[o];
+        done += c;
+        if (got == 2) stolen += c;
         for (int i0 = w->block_count[s->occ[o0]]; i0 < end; i0 += MPM_BATCH)
             bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                          : g2p_update_batch(w, t, i0, end - i0, dt, &e);
     }
     sh[me].busy[PHASE_MOVE] += omp_get_wtime() - t0;
     sh[me].done[PHASE_MOVE] += done;
+    sh[me].stolen += stolen;
     sh[me].ext = e;
     return bad;
 }
