@@ -13,10 +13,15 @@
  * update needs only its own g2p result), which saves a sweep of memory.
  *
  * Threads: mpm_world_step opens one OpenMP parallel region for all its
- * substeps; each stage is a worksharing loop inside it (the stage functions
- * are "orphaned": called outside a parallel region they run on one thread).
- * A substep costs four barriers: the controller (with the previous substep's
- * bookkeeping), the scatter, the grid update and the particle pass.
+ * substeps. The domain's occupied blocks are split into one contiguous run
+ * per thread (partition, balanced on measured time), and every stage works on
+ * its thread's run, so data stays in one core's cache; a thread that finishes
+ * its run early takes work from the end of another's (next_chunk). Called
+ * outside a parallel region the stage functions run on one thread. A substep
+ * costs four barriers: the controller (with the previous substep's
+ * bookkeeping), the scatter, the grid update and the particle pass. Which
+ * thread does what never changes a result: the step is bit-identical for any
+ * thread count.
  *
  * Quadratic B-splines; grid node (i, j) sits at the centre of cell (i, j). A
  * particle at x (metres) has base node floor(x/dx - 1) and the 3x3 nodes
