@@ -371,7 +371,7 @@ static void pair_ceiling(const char *only, int runs, const char *level) {
 }
 
 int main(int argc, char **argv) {
-    int runs = 5, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
+    int runs = 7, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
     const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv";
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);

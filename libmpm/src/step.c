@@ -53,20 +53,22 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 /* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
  * The grid is row-major nx*ny nodes, seen as MPM_BLOCK x MPM_BLOCK blocks. After
  * each sort the blocks that hold particles ("occupied") and their 8 neighbours
- * ("active") are listed: a particle drifts at most 2 cells from its block before
- * the next sort and its stencil reaches 1 node further, so every node it can touch
- * lies in the 3x3 blocks around its own. Only active blocks are merged, updated
+ * ("active") are listed: a particle drifts less than MAX_DRIFT (3) cells from its
+ * block before the next sort and its stencil reaches 1 node further, so every node
+ * it can touch lies in the 3x3 blocks around its own. Only active blocks are merged, updated
  * and read; every other node stays zero (a block leaving the active set is zeroed
  * once), so the grid's cost follows the occupied blocks, not the domain.
  *
  * Scatter without atomics: each occupied block owns a private tile of
- * TILE x TILE nodes starting 4 nodes before the block (the block's particles'
- * stencils reach at most 3 nodes before it and 10 after it while they have
- * drifted up to 2 cells, and a cell of margin is left on each side). Blocks
+ * TILE x TILE nodes starting 4 nodes before the block (a particle that has
+ * drifted less than 3 cells lies in cells -3 .. 10 of the block, so its stencil
+ * in nodes -4 .. 11: the tile exactly; the drift bound is a sum of max |v| dt,
+ * an upper bound of any displacement, kept 0.1 cell short of 3). Blocks
  * scatter into their own tiles in parallel; then each active block sums the
  * tiles that cover it, in one fixed order (the 3x3 neighbours, row by row).
  * Every node therefore sums its contributions in an order that does not depend
  * on the threads: the step is bit-identical for any thread count. */
+#define MAX_DRIFT 2.9f /* cells a particle may move between sorts (see TILE) */
 #define NFLOAT 12
 #define TILE 16
 #define TILE_ORIGIN 4
@@ -745,7 +747,7 @@ static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
 void mpm__stage_p2g(mpmWorld *w, float dt) {
     MatTable t;
     mat_table(w, &t);
-    int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w)), sort_now = w->drift > 2.0f;
+    int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w)), sort_now = w->drift > MAX_DRIFT;
 #pragma omp parallel num_threads(nt)
     {
 #pragma omp single
@@ -1191,7 +1193,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
                     go = 1;
                 }
             }
-            sort_now = w->drift > 2.0f;
+            sort_now = w->drift > MAX_DRIFT;
             if (!sort_now) {
                 rebalance(w, omp_get_num_threads());
                 claims_reset(w->ss, omp_get_num_threads());
