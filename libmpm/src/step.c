@@ -73,14 +73,6 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define TILE 16
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
-/* Thread t's share of the work in each phase (see partition): its run of
- * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s) and
- * whose particles it moves (first[MOVE], the same), and of active blocks to
- * merge and update (first[GRID] ..); entry T holds the ends. Each
- * substep the runs are loaded into claim[] and taken in chunks, by the owner
- * from the front and, once a thread has finished its own run, by it from the
- * back of another's (see next_chunk). Each thread writes its own busy times,
- * claims and extremes every substep: a Share per four cache lines. */
 /* Largest particle speed and wave speed. The wave speed of a particle depends
  * only on its material and, monotonically, on its j field (mpm__wave_speed_j),
  * so its maximum over the particles is reached at the smallest or the largest j
@@ -90,6 +82,14 @@ typedef struct Extremes {
     float jlo[MPM_MAX_MATERIALS], jhi[MPM_MAX_MATERIALS];
 } Extremes;
 
+/* Thread t's share of the work in each phase (see partition): its run of
+ * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s) and
+ * whose particles it moves (first[MOVE], the same), and of active blocks to
+ * merge and update (first[GRID] ..); entry T holds the ends. Each
+ * substep the runs are loaded into claim[] and taken in chunks, by the owner
+ * from the front and, once a thread has finished its own run, by it from the
+ * back of another's (see next_chunk). Each thread writes its own busy times,
+ * claims and extremes every substep: a Share per four cache lines. */
 enum { PHASE_SCATTER, PHASE_GRID, PHASE_MOVE, PHASES };
 typedef struct Share {
     unsigned long long claim[PHASES]; /* this substep's untaken items [front, back), packed */
