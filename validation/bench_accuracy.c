@@ -48,6 +48,14 @@ static int cmpd(const void *a, const void *b) {
     return x < y ? -1 : x > y;
 }
 
+/* Median, fastest and slowest of n wall times (sorts w). */
+static void wall_stats(double *w, int n, double *med, double *min, double *max) {
+    qsort(w, (size_t)n, sizeof w[0], cmpd);
+    *med = w[n / 2];
+    *min = w[0];
+    *max = w[n - 1];
+}
+
 static run do_run(const char *pname, vres (*f)(vcfg), const char *sweep, int res, float cfl, int ppc, int variant) {
     run u;
     memset(&u, 0, sizeof u);
@@ -65,10 +73,7 @@ static run do_run(const char *pname, vres (*f)(vcfg), const char *sweep, int res
         u.err_hi = fmax(u.err_hi, r.err);
         w[k] = r.wall;
     }
-    qsort(w, (size_t)REPEATS, sizeof w[0], cmpd);
-    u.wall_med = w[REPEATS / 2];
-    u.wall_min = w[0];
-    u.wall_max = w[REPEATS - 1];
+    wall_stats(w, REPEATS, &u.wall_med, &u.wall_min, &u.wall_max);
     u.err = u.r.err;
     fprintf(stderr, "  %-10s %-5s res %4d cfl %.2f ppc %2d: err %.4g  wall %.3f s (min %.3f max %.3f) substeps %lld\n",
             pname, sweep, res, (double)cfl, ppc, u.err, u.wall_med, u.wall_min, u.wall_max, u.r.substeps);
@@ -289,10 +294,7 @@ static int dam_peer(run *u, int n, const int *rs, int nr) {
         for (int q = 0; q < got; q++) e[q] = rr[q].err;
         qsort(e, (size_t)got, sizeof e[0], cmpd);
         for (int q = 0; q < got; q++) if (rr[q].err == e[(got - 1) / 2]) { t.r = rr[q]; break; }
-        qsort(w, (size_t)got, sizeof w[0], cmpd);
-        t.wall_med = w[got / 2];
-        t.wall_min = w[0];
-        t.wall_max = w[got - 1];
+        wall_stats(w, got, &t.wall_med, &t.wall_min, &t.wall_max);
         t.err = t.r.err;
         fprintf(stderr, "  %-10s %-6s res %4d cfl %.2f ppc %5.3f: err %.4g (runs %.4g-%.4g)  wall %.3f s (min %.3f max %.3f) substeps %lld\n",
                 "dam_break", "taichi", t.c.res, t.cfl, t.ppc, t.err, t.err_lo, t.err_hi, t.wall_med, t.wall_min, t.wall_max,

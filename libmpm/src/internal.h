@@ -53,12 +53,10 @@ struct mpmWorld {
     float *normal;         /* 2*nx*ny outward wall normals at solid nodes (0 if none) */
     /* scatter order: particles are kept sorted by 8x8 block, block rows ("bands") major */
     int nbands, nbx;       /* bands (block rows) and blocks per band */
-    int *band_start;       /* nbands + 1: unused since step.c sorts and colors by block (see block_count) */
     int *block_count;      /* nbands * nbx + 1: after a sort, block k holds particles
                             * block_count[k] .. block_count[k+1]-1 (block = 8x8 cells) */
     int *key;              /* block key of each particle, capacity */
     int *perm;             /* scratch for the sort, capacity */
-    double *scratch;       /* scratch for the sort, capacity doubles */
     float drift;           /* largest displacement since the last sort, cells */
     mpmStepScratch *ss;    /* step.c's sparse-block and sort state (mpm__step_alloc) */
     mpmStats stats;

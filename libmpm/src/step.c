@@ -82,10 +82,10 @@ typedef struct Extremes {
     float jlo[MPM_MAX_MATERIALS], jhi[MPM_MAX_MATERIALS];
 } Extremes;
 
-/* Thread t's share of the work in each phase (see partition): its run of
- * occupied blocks to scatter (occ[first[SCATTER]] up to share[t+1]'s) and
- * whose particles it moves (first[MOVE], the same), and of active blocks to
- * merge and update (first[GRID] ..); entry T holds the ends. Each
+/* Thread t's share of the work (see partition): its run of occupied blocks
+ * to scatter and whose particles it moves (occ[occ0] up to share[t+1].occ0),
+ * and of active blocks to merge and update (active[act0] ..); entry T holds
+ * the ends. Each
  * substep the runs are loaded into claim[] and taken in chunks, by the owner
  * from the front and, once a thread has finished its own run, by it from the
  * back of another's (see next_chunk). Each thread writes its own busy times,
@@ -93,13 +93,13 @@ typedef struct Extremes {
 enum { PHASE_SCATTER, PHASE_GRID, PHASE_MOVE, PHASES };
 typedef struct Share {
     unsigned long long claim[PHASES]; /* this substep's untaken items [front, back), packed */
-    double done[PHASES]; /* model cost of the items this thread has run since the split */
-    double busy[PHASES]; /* seconds it has spent on them */
-    double stolen;       /* cost of the scatter and particle items it took from others' runs */
-    int first[PHASES];   /* first item of the run */
+    double done;         /* model cost of the scatter and particle items this thread has run since the split */
+    double busy;         /* seconds it has spent on them */
+    double stolen;       /* the part of done it took from others' runs */
+    int occ0, act0;      /* first occupied and first active block of the run */
     int key;             /* the run's first block key (nkeys if empty) */
     Extremes ext;        /* this thread's speed and J extremes of the last particle pass */
-    char pad[256 - 10 * 8 - 4 * sizeof(int) - sizeof(Extremes)];
+    char pad[256 - 6 * 8 - 3 * sizeof(int) - sizeof(Extremes)];
 } Share;
 typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
 struct mpmStepScratch {
@@ -124,7 +124,7 @@ struct mpmStepScratch {
     int split_for;        /* the team size share was split for (0: none) */
     int since_split;      /* substeps since the last split */
     double *cost;         /* nkeys + 1: running costs of blocks (partition) */
-    double *base_occ, *base_act; /* nkeys each: model cost of each occupied and active block */
+    double *base_occ;     /* nkeys: model cost of each occupied block (partition) */
     /* spare particle arrays: the sort gathers into these and swaps them with w->p's */
     double *x, *y;
     float *f[NFLOAT];
@@ -134,7 +134,7 @@ struct mpmStepScratch {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->base_act); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -165,7 +165,6 @@ int mpm__step_alloc(mpmWorld *w) {
     s->share = calloc(2, sizeof(Share));
     s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
     s->base_occ = malloc(sizeof(double) * (size_t)s->nkeys);
-    s->base_act = malloc(sizeof(double) * (size_t)s->nkeys);
     s->sbase = malloc(sizeof(int) * cap);
     s->sfx = malloc(sizeof(float) * cap);
     s->sfy = malloc(sizeof(float) * cap);
@@ -174,7 +173,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->base_act && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -247,8 +246,7 @@ static void split_runs(const double *cost, int n, int T, int *first) {
  * region of the domain in every phase and substep: the particles, tiles and
  * grid nodes it touches stay in its own core's cache (with dynamic schedules
  * they migrated between cores every stage, and the scatter barely gained from
- * a second thread; with a split of its own per phase, the few blocks between
- * the splits still migrated every substep). A block's cost is its particles
+ * a second thread; a split of its own per phase measured no faster). A block's cost is its particles
  * weighted by model, times the time per unit of that cost its last owner
  * measured in the scatter and particle pass: the split follows the measured
  * load (splashes take the wall test, resting sand is cheap, a shared machine
@@ -273,21 +271,12 @@ static void partition(mpmWorld *w, int T) {
         for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
         s->base_occ[o] = c;
     }
-    /* the merge and update of an active block: its own nodes and the tiles it sums */
-    for (int q = 0; q < s->nactive; q++) {
-        int k = s->active[q], bx = k % w->nbx, by = k / w->nbx, tiles = 0;
-        for (int y = by - 1; y <= by + 1; y++)
-            for (int x = bx - 1; x <= bx + 1; x++)
-                if (x >= 0 && y >= 0 && x < w->nbx && y < w->nbands) tiles += s->tile_of[y * w->nbx + x] >= 0;
-        s->base_act[q] = 2.0 + tiles;
-    }
     /* each thread's measured time per unit of cost (over what it ran, its own
      * or stolen) */
     double rate[MPM_MAX_THREADS_SPLIT];
     int measured = s->split_for == T;
     for (int t = 0; measured && t < T; t++) {
-        double done = sh[t].done[PHASE_SCATTER] + sh[t].done[PHASE_MOVE];
-        rate[t] = done > 0.0 ? (sh[t].busy[PHASE_SCATTER] + sh[t].busy[PHASE_MOVE]) / done : 0.0;
+        rate[t] = sh[t].done > 0.0 ? sh[t].busy / sh[t].done : 0.0;
         measured = rate[t] > 0.0;
     }
     double *cost = s->cost;
@@ -304,11 +293,10 @@ static void partition(mpmWorld *w, int T) {
     split_runs(cost, s->nocc, T, first);
     for (int t = 0, a = 0; t <= T; t++) {
         sh[t].key = first[t] < s->nocc ? s->occ[first[t]] : s->nkeys;
-        sh[t].first[PHASE_SCATTER] = sh[t].first[PHASE_MOVE] = first[t];
+        sh[t].occ0 = first[t];
         while (a < s->nactive && s->active[a] < sh[t].key) a++;
-        sh[t].first[PHASE_GRID] = t == 0 ? 0 : t == T ? s->nactive : a;
-        for (int ph = 0; ph < PHASES; ph++) sh[t].done[ph] = sh[t].busy[ph] = 0.0;
-        sh[t].stolen = 0.0;
+        sh[t].act0 = t == 0 ? 0 : t == T ? s->nactive : a;
+        sh[t].done = sh[t].busy = sh[t].stolen = 0.0;
     }
     s->split_for = T;
     s->since_split = 0;
@@ -325,7 +313,7 @@ static void rebalance(mpmWorld *w, int T) {
     }
     if (T < 2 || ++s->since_split < 8) return;
     double done = 0.0;
-    for (int t = 0; t < T; t++) done += s->share[t].done[PHASE_SCATTER] + s->share[t].done[PHASE_MOVE];
+    for (int t = 0; t < T; t++) done += s->share[t].done;
     for (int t = 0; t < T; t++)
         if (s->share[t].stolen > 0.03 * done / T) {
             partition(w, T);
@@ -347,8 +335,11 @@ static unsigned long long claim_pack(int front, int back) {
 /* Load every thread's runs for the coming substep (before the barrier that
  * starts it). */
 static void claims_reset(mpmStepScratch *s, int T) {
-    for (int t = 0; t < T; t++)
-        for (int ph = 0; ph < PHASES; ph++) s->share[t].claim[ph] = claim_pack(s->share[t].first[ph], s->share[t + 1].first[ph]);
+    for (int t = 0; t < T; t++) {
+        Share *a = &s->share[t], *b = &s->share[t + 1];
+        a->claim[PHASE_SCATTER] = a->claim[PHASE_MOVE] = claim_pack(a->occ0, b->occ0);
+        a->claim[PHASE_GRID] = claim_pack(a->act0, b->act0);
+    }
 }
 
 /* Take up to `chunk` items [*lo, *hi) of a claim word, from its front or back. */
@@ -701,8 +692,8 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
             else p2g_batch(w, t, i, n, dt, tile, ox, oy);
         }
     }
-    s->share[me].busy[PHASE_SCATTER] += omp_get_wtime() - t0;
-    s->share[me].done[PHASE_SCATTER] += done;
+    s->share[me].busy += omp_get_wtime() - t0;
+    s->share[me].done += done;
     s->share[me].stolen += stolen;
 #pragma omp barrier
 }
@@ -758,7 +749,7 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
         p2g_team(w, &t, dt, sort_now);
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
-        for (int a = s->share[me].first[PHASE_GRID]; !s->nomem && a < s->share[me + 1].first[PHASE_GRID]; a++) {
+        for (int a = s->share[me].act0; !s->nomem && a < s->share[me + 1].act0; a++) {
             int k = s->active[a];
             p2g_merge_block(w, k, (float *)(w->grid + (size_t)(k / w->nbx) * MPM_BLOCK * w->nx + (size_t)(k % w->nbx) * MPM_BLOCK),
                             (size_t)w->nx);
@@ -825,16 +816,9 @@ static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
-    const double t0 = omp_get_wtime();
-    double done = 0.0;
     int bad = 0;
     for (int q0, q1; next_chunk(s, me, PHASE_GRID, 4, &q0, &q1);)
-        for (int q = q0; q < q1; q++) {
-            done += s->base_act[q];
-            bad += grid_update_block(w, s->active[q], gx, gy);
-        }
-    s->share[me].busy[PHASE_GRID] += omp_get_wtime() - t0;
-    s->share[me].done[PHASE_GRID] += done;
+        for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], gx, gy);
     return bad;
 }
 
@@ -1087,8 +1071,8 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
             bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                          : g2p_update_batch(w, t, i0, end - i0, dt, &e);
     }
-    sh[me].busy[PHASE_MOVE] += omp_get_wtime() - t0;
-    sh[me].done[PHASE_MOVE] += done;
+    sh[me].busy += omp_get_wtime() - t0;
+    sh[me].done += done;
     sh[me].stolen += stolen;
     sh[me].ext = e;
     return bad;

@@ -186,12 +186,10 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     w->solid = calloc(cells, 1);
     w->normal = calloc(cells * 2, sizeof(float));
     w->nbx = (w->nx + MPM_BAND - 1) / MPM_BAND;
-    w->band_start = calloc((size_t)w->nbands + 1, sizeof(int));
     w->block_count = calloc((size_t)w->nbands * (size_t)w->nbx + 1, sizeof(int));
     w->key = malloc(sizeof(int) * (size_t)def->capacity);
     w->perm = malloc(sizeof(int) * (size_t)def->capacity);
-    w->scratch = malloc(sizeof(double) * (size_t)def->capacity);
-    if (!ok || !w->grid || !w->solid || !w->normal || !w->band_start || !w->block_count || !w->key || !w->perm || !w->scratch ||
+    if (!ok || !w->grid || !w->solid || !w->normal || !w->block_count || !w->key || !w->perm ||
         mpm__step_alloc(w) != MPM_OK) {
         mpm_world_destroy(w);
         return MPM_ERR_NOMEM;
@@ -214,11 +212,9 @@ void mpm_world_destroy(mpmWorld *w) {
     free(w->grid);
     free(w->solid);
     free(w->normal);
-    free(w->band_start);
     free(w->block_count);
     free(w->key);
     free(w->perm);
-    free(w->scratch);
     mpm__step_free(w);
     free(w);
 }
