@@ -108,6 +108,8 @@ struct mpmStepScratch {
     int nocc;
     int *tile_of;         /* per block: its tile in tiles (the index in occ), or -1 */
     float *tiles;         /* tile_cap tiles of TILE_FLOATS: {m, px, py, mu} per node */
+    uint8_t (*box)[4];    /* per tile: the nodes [x0, x1) x [y0, y1) its last scatter
+                           * touched; the tile is zero outside them */
     int tile_cap;
     int nomem;            /* a tile allocation failed: the step reports MPM_ERR_NOMEM */
     int *active;          /* active blocks, ascending */
@@ -131,10 +133,19 @@ struct mpmStepScratch {
     uint8_t *mat;
 };
 
+/* Fresh tiles hold garbage: mark them as touched everywhere, so that their
+ * first scatter zeroes them whole. */
+static void boxes_full(uint8_t (*box)[4], int from, int to) {
+    for (int o = from; o < to; o++) {
+        box[o][0] = box[o][2] = 0;
+        box[o][1] = box[o][3] = TILE;
+    }
+}
+
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -158,6 +169,8 @@ int mpm__step_alloc(mpmWorld *w) {
     if (s->tile_cap > 16384) s->tile_cap = 16384;
     if (s->tile_cap < 1) s->tile_cap = 1;
     s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
+    s->box = malloc(sizeof *s->box * (size_t)s->tile_cap);
+    if (s->box) boxes_full(s->box, 0, s->tile_cap);
     s->active = malloc(sizeof(int) * (size_t)s->nkeys);
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -173,7 +186,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -216,8 +229,11 @@ static void update_blocks(mpmWorld *w) {
     if (s->nocc > s->tile_cap) {
         int cap = s->nocc > 2 * s->tile_cap ? s->nocc : 2 * s->tile_cap;
         float *t = realloc(s->tiles, sizeof(float) * TILE_FLOATS * (size_t)cap);
-        if (t) {
-            s->tiles = t;
+        if (t) s->tiles = t;
+        uint8_t (*b)[4] = t ? realloc(s->box, sizeof *s->box * (size_t)cap) : NULL;
+        if (b) s->box = b;
+        if (t && b) {
+            boxes_full(s->box, s->tile_cap, cap);
             s->tile_cap = cap;
         } else {
             s->nomem = 1;
@@ -513,7 +529,7 @@ static void mat_table(const mpmWorld *w, MatTable *t) {
 /* The stencils of particles i0 .. i0+n-1 (mpm__stencil, across the batch),
  * kept for this substep's g2p (the particles do not move in between), and
  * their base nodes in the tile whose first node is (ox, oy). */
-MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batch *b) {
+MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, Batch *b, int box[4][MPM_BATCH]) {
     const double *X = w->p.x + i0, *Y = w->p.y + i0;
     const uint8_t *M = w->p.mat + i0;
     int *sbase = w->ss->sbase + i0;
@@ -537,6 +553,11 @@ MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, 
         ty = ty < 0 ? 0 : ty > TILE - 3 ? TILE - 3 : ty;
         b->tbase[l] = ty * TILE + tx;
         b->mat[l] = M[l];
+        /* the tile nodes touched, per lane (reduced once per block) */
+        box[0][l] = tx < box[0][l] ? tx : box[0][l];
+        box[1][l] = tx > box[1][l] ? tx : box[1][l];
+        box[2][l] = ty < box[2][l] ? ty : box[2][l];
+        box[3][l] = ty > box[3][l] ? ty : box[3][l];
     }
 }
 
@@ -561,11 +582,12 @@ MPM_INLINE void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
 
 /* Scatter particles i0 .. i0+n-1 (a batch of one block) into the block's
  * tile, whose first node is (ox, oy). */
-MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, float *tile, int ox, int oy) {
+MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float dt, float *tile, int ox, int oy,
+                          int box[4][MPM_BATCH]) {
     const mpmParticles *p = &w->p;
     const float dx = w->dx, inv_dx = w->inv_dx;
     Batch b;
-    batch_stencil(w, i0, n, ox, oy, &b);
+    batch_stencil(w, i0, n, ox, oy, &b, box);
     float mass[MPM_BATCH], mvx[MPM_BATCH], mvy[MPM_BATCH], mmu[MPM_BATCH], s[MPM_BATCH];
     float tau[4][MPM_BATCH], a[4][MPM_BATCH];
     const float *vol = p->vol + i0, *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
@@ -684,13 +706,33 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
         if (got == 2) stolen += s->base_occ[o];
         int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
         float *tile = s->tiles + (size_t)o * TILE_FLOATS;
-        memset(tile, 0, sizeof(float) * TILE_FLOATS);
+        /* Zero only what the tile's last scatter touched, and track what this
+         * one touches: the merge then reads only those nodes. A block's
+         * particles mostly lie in its own cells (nodes -1 .. 8 of the 16), so
+         * this skips most of the margin that the neighbours' merges would
+         * otherwise read, often from the other core's cache. */
+        uint8_t *tb = s->box[o];
+        for (int y = tb[2]; y < tb[3]; y++)
+            memset(tile + 4 * ((size_t)y * TILE + tb[0]), 0, sizeof(float) * 4 * (size_t)(tb[1] - tb[0]));
+        int box[4][MPM_BATCH];
+        for (int l = 0; l < MPM_BATCH; l++) {
+            box[0][l] = box[2][l] = TILE;
+            box[1][l] = box[3][l] = -3;
+        }
         for (int i = w->block_count[k]; i < w->block_count[k + 1]; i += MPM_BATCH) {
             int n = w->block_count[k + 1] - i;
             /* a full batch as its own copy: constant trip counts, no vector epilogues */
-            if (n >= MPM_BATCH) p2g_batch(w, t, i, MPM_BATCH, dt, tile, ox, oy);
-            else p2g_batch(w, t, i, n, dt, tile, ox, oy);
+            if (n >= MPM_BATCH) p2g_batch(w, t, i, MPM_BATCH, dt, tile, ox, oy, box);
+            else p2g_batch(w, t, i, n, dt, tile, ox, oy, box);
         }
+        int x0 = TILE, x1 = -3, y0 = TILE, y1 = -3;
+        for (int l = 0; l < MPM_BATCH; l++) {
+            x0 = box[0][l] < x0 ? box[0][l] : x0;
+            x1 = box[1][l] > x1 ? box[1][l] : x1;
+            y0 = box[2][l] < y0 ? box[2][l] : y0;
+            y1 = box[3][l] > y1 ? box[3][l] : y1;
+        }
+        tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
     }
     s->share[me].busy += omp_get_wtime() - t0;
     s->share[me].done += done;
@@ -700,27 +742,44 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
 
 /* Stage 1b for active block k: its nodes = the sum of the tiles that cover it,
  * in a fixed order (neighbour blocks row by row), as {m, px, py, mu} per node
- * into out (the block's first node; rows ostride nodes apart). */
-static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride) {
+ * into out (the block's first node; rows ostride nodes apart). Only the nodes
+ * some tile touched are written: they lie in the block-local rectangle
+ * [r[0], r[1]) x [r[2], r[3]) it returns (empty if nothing reached the block);
+ * every other node of the block has no mass. */
+static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride, int r[4]) {
     const mpmStepScratch *s = w->ss;
     int bx = k % w->nbx, by = k / w->nbx;
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
     int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
-    for (int y = y0; y < y1; y++) memset(out + 4 * (size_t)(y - y0) * ostride, 0, sizeof(float) * 4 * (size_t)(x1 - x0));
+    int src[9][7], n = 0; /* each covering tile: o, its nodes in the block [xa, xb) x [ya, yb), its origin */
+    r[0] = r[2] = MPM_BLOCK;
+    r[1] = r[3] = 0;
     for (int ny = by - 1; ny <= by + 1; ny++) {
         for (int nx = bx - 1; nx <= bx + 1; nx++) {
             if (nx < 0 || ny < 0 || nx >= w->nbx || ny >= w->nbands) continue;
             int o = s->tile_of[ny * w->nbx + nx];
             if (o < 0) continue;
-            const float *tile = s->tiles + (size_t)o * TILE_FLOATS;
+            const uint8_t *tb = s->box[o]; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
-            int xa = x0 > ox ? x0 : ox, xb = x1 < ox + TILE ? x1 : ox + TILE;
-            int ya = y0 > oy ? y0 : oy, yb = y1 < oy + TILE ? y1 : oy + TILE;
-            for (int y = ya; y < yb; y++) {
-                float *g = out + 4 * ((size_t)(y - y0) * ostride + (size_t)(xa - x0));
-                const float *tr = tile + 4 * ((size_t)(y - oy) * TILE + (size_t)(xa - ox));
-                for (int j = 0; j < 4 * (xb - xa); j++) g[j] += tr[j];
-            }
+            int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
+            int ya = y0 > oy + tb[2] ? y0 : oy + tb[2], yb = y1 < oy + tb[3] ? y1 : oy + tb[3];
+            if (xa >= xb || ya >= yb) continue;
+            int *q = src[n++];
+            q[0] = o; q[1] = xa; q[2] = xb; q[3] = ya; q[4] = yb; q[5] = ox; q[6] = oy;
+            if (xa - x0 < r[0]) r[0] = xa - x0;
+            if (xb - x0 > r[1]) r[1] = xb - x0;
+            if (ya - y0 < r[2]) r[2] = ya - y0;
+            if (yb - y0 > r[3]) r[3] = yb - y0;
+        }
+    }
+    for (int y = r[2]; y < r[3]; y++) memset(out + 4 * ((size_t)y * ostride + (size_t)r[0]), 0, sizeof(float) * 4 * (size_t)(r[1] - r[0]));
+    for (int c = 0; c < n; c++) {
+        const int *q = src[c], ox = q[5], oy = q[6];
+        const float *tile = s->tiles + (size_t)q[0] * TILE_FLOATS;
+        for (int y = q[3]; y < q[4]; y++) {
+            float *g = out + 4 * ((size_t)(y - y0) * ostride + (size_t)(q[1] - x0));
+            const float *tr = tile + 4 * ((size_t)(y - oy) * TILE + (size_t)(q[1] - ox));
+            for (int j = 0; j < 4 * (q[2] - q[1]); j++) g[j] += tr[j];
         }
     }
 }
@@ -750,9 +809,10 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
         for (int a = s->share[me].act0; !s->nomem && a < s->share[me + 1].act0; a++) {
-            int k = s->active[a];
+            int k = s->active[a], r[4];
+            zero_block(w, k); /* the merge writes only the nodes that have mass */
             p2g_merge_block(w, k, (float *)(w->grid + (size_t)(k / w->nbx) * MPM_BLOCK * w->nx + (size_t)(k % w->nbx) * MPM_BLOCK),
-                            (size_t)w->nx);
+                            (size_t)w->nx, r);
         }
     }
 }
@@ -787,12 +847,14 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
 static int grid_update_block(mpmWorld *w, int k, float gx, float gy) {
     mpmStepScratch *s = w->ss;
     mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
-    int bx = k % w->nbx, by = k / w->nbx, bad = 0;
+    int bx = k % w->nbx, by = k / w->nbx, bad = 0, r[4];
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
-    int x1 = x0 + MPM_BLOCK < w->nx ? x0 + MPM_BLOCK : w->nx, y1 = y0 + MPM_BLOCK < w->ny ? y0 + MPM_BLOCK : w->ny;
-    p2g_merge_block(w, k, (float *)merged, MPM_BLOCK);
-    for (int y = y0; y < y1; y++) {
-        for (int x = x0; x < x1; x++) {
+    p2g_merge_block(w, k, (float *)merged, MPM_BLOCK, r);
+    /* Only the nodes with mass: g2p reads a node only if one of its
+     * particles scattered to it this substep (the same stencil), so a node
+     * without mass is never read and its velocity is left as it was. */
+    for (int y = y0 + r[2]; y < y0 + r[3]; y++) {
+        for (int x = x0 + r[0]; x < x0 + r[1]; x++) {
             const mpmGridNode *g = merged + (y - y0) * MPM_BLOCK + (x - x0);
             size_t id = (size_t)y * w->nx + x;
             if (g->m <= 0.0f) {
