@@ -318,23 +318,19 @@ static void partition(mpmWorld *w, int T) {
     s->since_split = 0;
 }
 
-/* Called by the controller once per substep: split again when the team
- * changed, or when some thread has had to steal more than 3 % of the
- * scatter and particle work (the load moved). */
-static void rebalance(mpmWorld *w, int T) {
-    mpmStepScratch *s = w->ss;
-    if (s->split_for != T) {
-        partition(w, T);
-        return;
-    }
-    if (T < 2 || ++s->since_split < 8) return;
+/* Whether to split again: the team changed, or some thread has had to steal
+ * more than 3 % of the scatter and particle work (the load moved). Reads
+ * only what no thread writes between the particle pass's barrier and the
+ * next scatter, so every thread of the team decides alike. */
+static int needs_split(const mpmWorld *w, int T) {
+    const mpmStepScratch *s = w->ss;
+    if (s->split_for != T) return 1;
+    if (T < 2 || s->since_split < 8) return 0;
     double done = 0.0;
     for (int t = 0; t < T; t++) done += s->share[t].done;
     for (int t = 0; t < T; t++)
-        if (s->share[t].stolen > 0.03 * done / T) {
-            partition(w, T);
-            return;
-        }
+        if (s->share[t].stolen > 0.03 * done / T) return 1;
+    return 0;
 }
 
 /* ---- work claiming ---------------------------------------------------------------
@@ -348,14 +344,20 @@ static unsigned long long claim_pack(int front, int back) {
     return ((unsigned long long)(unsigned)front << 32) | (unsigned)back;
 }
 
-/* Load every thread's runs for the coming substep (before the barrier that
- * starts it). */
+/* Load thread t's runs for the coming substep. Each thread loads its own
+ * after the particle pass's barrier: every claim word is empty by then (a
+ * phase ends only when no thread finds work left), so a thread that looks
+ * at another's word before it is loaded merely finds nothing to take. */
+static void claims_load(mpmStepScratch *s, int t) {
+    Share *a = &s->share[t], *b = &s->share[t + 1];
+    __atomic_store_n(&a->claim[PHASE_SCATTER], claim_pack(a->occ0, b->occ0), __ATOMIC_RELAXED);
+    __atomic_store_n(&a->claim[PHASE_MOVE], claim_pack(a->occ0, b->occ0), __ATOMIC_RELAXED);
+    __atomic_store_n(&a->claim[PHASE_GRID], claim_pack(a->act0, b->act0), __ATOMIC_RELAXED);
+}
+
+/* Load every thread's runs (inside a single, before the barrier ending it). */
 static void claims_reset(mpmStepScratch *s, int T) {
-    for (int t = 0; t < T; t++) {
-        Share *a = &s->share[t], *b = &s->share[t + 1];
-        a->claim[PHASE_SCATTER] = a->claim[PHASE_MOVE] = claim_pack(a->occ0, b->occ0);
-        a->claim[PHASE_GRID] = claim_pack(a->act0, b->act0);
-    }
+    for (int t = 0; t < T; t++) claims_load(s, t);
 }
 
 /* Take up to `chunk` items [*lo, *hi) of a claim word, from its front or back. */
@@ -693,9 +695,15 @@ MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float d
     }
 }
 
+/* What a thread ran in the scatter and particle pass of a substep: published
+ * in its Share at the end of the particle pass (see needs_split). */
+typedef struct Tally {
+    double busy, done, stolen;
+} Tally;
+
 /* Stage 1a: every occupied block scatters its particles into its own tile
  * (this thread's blocks: see partition). Ends with a barrier. */
-static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
+static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, Tally *tally) {
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
@@ -734,9 +742,9 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt) {
         }
         tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
     }
-    s->share[me].busy += omp_get_wtime() - t0;
-    s->share[me].done += done;
-    s->share[me].stolen += stolen;
+    tally->busy += omp_get_wtime() - t0;
+    tally->done += done;
+    tally->stolen += stolen;
 #pragma omp barrier
 }
 
@@ -786,10 +794,10 @@ static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride
 
 /* Stage 1 on the team: sort if the particles drifted, then scatter (ends
  * with a barrier). The merge of the tiles runs block by block inside stage 2. */
-static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now) {
+static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, Tally *tally) {
     if (sort_now) sort_team(w);
     if (w->ss->nomem) return;
-    p2g_scatter(w, t, dt);
+    p2g_scatter(w, t, dt, tally);
 }
 
 /* Stage 1 alone, for the conservation tests: the merged mass and momentum
@@ -805,7 +813,8 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
             if (w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
             claims_reset(w->ss, omp_get_num_threads());
         }
-        p2g_team(w, &t, dt, sort_now);
+        Tally tally = {0.0, 0.0, 0.0};
+        p2g_team(w, &t, dt, sort_now, &tally);
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
         for (int a = s->share[me].act0; !s->nomem && a < s->share[me + 1].act0; a++) {
@@ -881,6 +890,8 @@ static int grid_update_team(mpmWorld *w, float dt) {
     int bad = 0;
     for (int q0, q1; next_chunk(s, me, PHASE_GRID, 4, &q0, &q1);)
         for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], gx, gy);
+    /* counted here, where no thread reads it (see needs_split) */
+    if (me == 0) s->since_split++;
     return bad;
 }
 
@@ -1111,9 +1122,9 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
 
 /* Stages 3 and 4 on the team, over every particle. Returns this thread's
  * count of particles whose deformation would have become non-finite; leaves
- * its speed and J extremes (for the next substep's CFL bound) in its Share.
- * Ends without a barrier. */
-static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
+ * its speed and J extremes (for the next substep's CFL bound) and its tally
+ * of the substep in its Share. Ends without a barrier. */
+static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Tally *tally) {
     mpmStepScratch *s = w->ss;
     Share *sh = s->share;
     const int me = omp_get_thread_num();
@@ -1133,9 +1144,9 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt) {
             bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                          : g2p_update_batch(w, t, i0, end - i0, dt, &e);
     }
-    sh[me].busy += omp_get_wtime() - t0;
-    sh[me].done += done;
-    sh[me].stolen += stolen;
+    sh[me].busy += tally->busy + (omp_get_wtime() - t0);
+    sh[me].done += tally->done + done;
+    sh[me].stolen += tally->stolen + stolen;
     sh[me].ext = e;
     return bad;
 }
@@ -1197,72 +1208,94 @@ int mpm_world_step(mpmWorld *w, float dt) {
     MatTable t;
     mat_table(w, &t);
     int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w));
-    /* shared by the team; written only inside `single` or by reductions */
-    double left = dt, kleft = 1.0;
-    int taken = 0, status = MPM_OK, go = 0, sort_now = 0, grid_bad = 0, part_bad = 0;
-    float h = 0.0f;
+    int taken_all = 0, status = MPM_OK, grid_bad = 0, part_bad = 0; /* shared */
+    const float drift0 = w->drift;
 #pragma omp parallel num_threads(nt)
-    for (;;) {
-#pragma omp single
-        {
+    {
+        /* Every thread runs the controller itself, on the same shared inputs
+         * (the extremes and tallies in the Shares, part_bad), which no thread
+         * writes between the particle pass's barrier and the next scatter:
+         * all take the same decisions, and a substep needs no `single` of
+         * its own. Thread 0 alone writes the world's stats and errors. */
+        const int me = omp_get_thread_num(), T = omp_get_num_threads();
+        double left = dt, kleft = 1.0;
+        int taken = 0, go = 0;
+        float h = 0.0f, vm = vmax, cm = cmax, drift = drift0;
+        for (;;) {
             if (go) {
-                /* the substep just done (go is still its flag): its speeds set
-                 * the next bound; its bookkeeping. Done here rather than in a
-                 * single of its own to save a barrier per substep. */
+                /* the substep just done: its speeds set the next bound */
                 Extremes all;
                 extremes_init(&all);
-                for (int u = 0; u < omp_get_num_threads(); u++) extremes_merge(&all, &w->ss->share[u].ext);
-                extremes_speeds(w, &all, &vmax, &cmax);
-                w->drift += vmax * h * w->inv_dx;
+                for (int u = 0; u < T; u++) extremes_merge(&all, &w->ss->share[u].ext);
+                extremes_speeds(w, &all, &vm, &cm);
+                drift += vm * h * w->inv_dx;
                 taken++;
-                w->stats.total_substeps++;
-                w->stats.time += h;
-                w->stats.last_substep = h;
+                if (me == 0) {
+                    w->stats.total_substeps++;
+                    w->stats.time += h;
+                    w->stats.last_substep = h;
+                }
                 left = kleft > 1.0 ? left - h : 0.0;
                 if (part_bad) {
-                    status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
-                                       part_bad);
+                    if (me == 0)
+                        status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
+                                           part_bad);
                     left = 0.0;
                 }
             }
-            /* the controller: equal substeps over what is left, each within the
-             * current CFL bound */
+            /* equal substeps over what is left, each within the current CFL bound */
             go = 0;
             if (left > 0.0) {
                 if (taken >= w->def.max_substeps) {
-                    status = mpm__fail(w, MPM_ERR_UNSTABLE, "max_substeps %d reached with %g s of the step left (speed %g m/s)",
-                                       w->def.max_substeps, left, (double)vmax);
+                    if (me == 0)
+                        status = mpm__fail(w, MPM_ERR_UNSTABLE, "max_substeps %d reached with %g s of the step left (speed %g m/s)",
+                                           w->def.max_substeps, left, (double)vm);
                 } else {
-                    double h0 = stable_dt(w, vmax, cmax);
+                    double h0 = stable_dt(w, vm, cm);
                     kleft = ceil(left / h0);
                     h = (float)(left / kleft);
                     go = 1;
                 }
             }
-            sort_now = w->drift > MAX_DRIFT;
-            if (!sort_now) {
-                rebalance(w, omp_get_num_threads());
-                claims_reset(w->ss, omp_get_num_threads());
+            if (!go) break;
+            int sort_now = drift > MAX_DRIFT;
+            Tally tally = {0.0, 0.0, 0.0};
+            if (sort_now) {
+                drift = 0.0f; /* sort_team splits and loads the claims */
+            } else if (needs_split(w, T)) {
+                /* every thread has decided before partition changes what
+                 * needs_split reads (only on the rare substeps that split) */
+#pragma omp barrier
+#pragma omp single
+                {
+                    partition(w, T);
+                    claims_reset(w->ss, T);
+                }
+            } else {
+                claims_load(w->ss, me);
             }
-            grid_bad = part_bad = 0;
-        }
-        if (!go) break;
-        p2g_team(w, &t, h, sort_now);
-        if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
-        int bad = grid_update_team(w, h);
-        if (bad) {
+            p2g_team(w, &t, h, sort_now, &tally);
+            if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
+            int bad = grid_update_team(w, h);
+            if (bad) {
 #pragma omp atomic
-            grid_bad += bad;
-        }
+                grid_bad += bad;
+            }
 #pragma omp barrier
-        if (grid_bad) break;
-        bad = g2p_update_team(w, &t, h);
-        if (bad) {
+            if (grid_bad) break;
+            bad = g2p_update_team(w, &t, h, &tally);
+            if (bad) {
 #pragma omp atomic
-            part_bad += bad;
-        }
+                part_bad += bad;
+            }
 #pragma omp barrier
+        }
+        if (me == 0) {
+            taken_all = taken;
+            w->drift = drift;
+        }
     }
+    int taken = taken_all;
     if (w->ss->nomem) {
         w->ss->nomem = 0;
         w->drift = 1e30f; /* the block lists are incomplete: rebuild them next time */
