@@ -96,10 +96,11 @@ typedef struct Share {
     double done;         /* model cost of the scatter and particle items this thread has run since the split */
     double busy;         /* seconds it has spent on them */
     double stolen;       /* the part of done it took from others' runs */
+    double wpp;          /* the run's model cost per particle (the particle pass's cost of a chunk) */
     int occ0, act0;      /* first occupied and first active block of the run */
     int key;             /* the run's first block key (nkeys if empty) */
     Extremes ext;        /* this thread's speed and J extremes of the last particle pass */
-    char pad[256 - 6 * 8 - 3 * sizeof(int) - sizeof(Extremes)];
+    char pad[256 - 7 * 8 - 3 * sizeof(int) - sizeof(Extremes)];
 } Share;
 typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
 struct mpmStepScratch {
@@ -241,6 +242,11 @@ static void update_blocks(mpmWorld *w) {
     }
 }
 
+/* The first particle of occupied block o (the particle count for o = nocc). */
+static int run_particle(const mpmWorld *w, int o) {
+    return o < w->ss->nocc ? w->block_count[w->ss->occ[o]] : w->p.count;
+}
+
 /* Split items 0 .. n-1 with running costs cost[0 .. n] into T contiguous runs
  * of about equal cost: run t starts at first[t]; first[T] = n. */
 static void split_runs(const double *cost, int n, int T, int *first) {
@@ -313,6 +319,10 @@ static void partition(mpmWorld *w, int T) {
         while (a < s->nactive && s->active[a] < sh[t].key) a++;
         sh[t].act0 = t == 0 ? 0 : t == T ? s->nactive : a;
         sh[t].done = sh[t].busy = sh[t].stolen = 0.0;
+        double c = 0.0;
+        for (int o = first[t]; t < T && o < first[t + 1]; o++) c += s->base_occ[o];
+        int np = t < T ? run_particle(w, first[t + 1]) - run_particle(w, first[t]) : 0;
+        sh[t].wpp = np > 0 ? c / np : 0.0;
     }
     s->split_for = T;
     s->since_split = 0;
@@ -348,24 +358,30 @@ static unsigned long long claim_pack(int front, int back) {
  * after the particle pass's barrier: every claim word is empty by then (a
  * phase ends only when no thread finds work left), so a thread that looks
  * at another's word before it is loaded merely finds nothing to take. */
-static void claims_load(mpmStepScratch *s, int t) {
-    Share *a = &s->share[t], *b = &s->share[t + 1];
+static void claims_load(const mpmWorld *w, int t) {
+    Share *a = &w->ss->share[t], *b = &w->ss->share[t + 1];
     __atomic_store_n(&a->claim[PHASE_SCATTER], claim_pack(a->occ0, b->occ0), __ATOMIC_RELAXED);
-    __atomic_store_n(&a->claim[PHASE_MOVE], claim_pack(a->occ0, b->occ0), __ATOMIC_RELAXED);
     __atomic_store_n(&a->claim[PHASE_GRID], claim_pack(a->act0, b->act0), __ATOMIC_RELAXED);
+    /* the particle pass claims particles: its items are independent */
+    __atomic_store_n(&a->claim[PHASE_MOVE], claim_pack(run_particle(w, a->occ0), run_particle(w, b->occ0)), __ATOMIC_RELAXED);
 }
 
 /* Load every thread's runs (inside a single, before the barrier ending it). */
-static void claims_reset(mpmStepScratch *s, int T) {
-    for (int t = 0; t < T; t++) claims_load(s, t);
+static void claims_reset(const mpmWorld *w, int T) {
+    for (int t = 0; t < T; t++) claims_load(w, t);
 }
 
-/* Take up to `chunk` items [*lo, *hi) of a claim word, from its front or back. */
-static int claim_take(unsigned long long *word, int chunk, int from_back, int *lo, int *hi) {
+/* Take items [*lo, *hi) of a claim word, from its front or back. */
+static int claim_take(unsigned long long *word, int unit, int from_back, int *lo, int *hi) {
     unsigned long long old = __atomic_load_n(word, __ATOMIC_RELAXED);
     for (;;) {
         int f = (int)(old >> 32), b = (int)(unsigned)(old & 0xffffffffu);
         if (f >= b) return 0;
+        /* a quarter of what is left, in whole units: few claims while there
+         * is much to do, small ones at the end, so the team finishes a phase
+         * within about one unit of each other */
+        int chunk = ((b - f) / 4 + unit - 1) / unit * unit;
+        if (chunk < unit) chunk = unit;
         int nf = f, nb = b;
         if (from_back) nb = b - chunk > f ? b - chunk : f;
         else nf = f + chunk < b ? f + chunk : b;
@@ -377,13 +393,15 @@ static int claim_take(unsigned long long *word, int chunk, int from_back, int *l
     }
 }
 
-/* The next chunk of phase ph for thread me: from its own run (returns 1),
- * then stolen (returns 2); 0 when every run is done. */
-static int next_chunk(mpmStepScratch *s, int me, int ph, int chunk, int *lo, int *hi) {
+/* The next chunk of phase ph for thread me (a multiple of unit items unless
+ * at a run's end): from its own run (returns 1), then stolen from thread
+ * *from's (returns 2); 0 when every run is done. */
+static int next_chunk(mpmStepScratch *s, int me, int ph, int unit, int *lo, int *hi, int *from) {
     const int T = omp_get_num_threads();
-    if (claim_take(&s->share[me].claim[ph], chunk, 0, lo, hi)) return 1;
+    *from = me;
+    if (claim_take(&s->share[me].claim[ph], unit, 0, lo, hi)) return 1;
     for (int d = 1; d < T; d++)
-        if (claim_take(&s->share[(me + d) % T].claim[ph], chunk, 1, lo, hi)) return 2;
+        if (claim_take(&s->share[*from = (me + d) % T].claim[ph], unit, 1, lo, hi)) return 2;
     return 0;
 }
 
@@ -473,7 +491,7 @@ static void sort_team(mpmWorld *w) {
         }
         update_blocks(w);
         partition(w, T);
-        claims_reset(s, T);
+        claims_reset(w, T);
         w->drift = 0.0f;
     }
 }
@@ -708,39 +726,41 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, Tally *tally) 
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
     double done = 0.0, stolen = 0.0;
-    for (int o, end, got; (got = next_chunk(s, me, PHASE_SCATTER, 1, &o, &end));) {
-        int k = s->occ[o];
-        done += s->base_occ[o];
-        if (got == 2) stolen += s->base_occ[o];
-        int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
-        float *tile = s->tiles + (size_t)o * TILE_FLOATS;
-        /* Zero only what the tile's last scatter touched, and track what this
-         * one touches: the merge then reads only those nodes. A block's
-         * particles mostly lie in its own cells (nodes -1 .. 8 of the 16), so
-         * this skips most of the margin that the neighbours' merges would
-         * otherwise read, often from the other core's cache. */
-        uint8_t *tb = s->box[o];
-        for (int y = tb[2]; y < tb[3]; y++)
-            memset(tile + 4 * ((size_t)y * TILE + tb[0]), 0, sizeof(float) * 4 * (size_t)(tb[1] - tb[0]));
-        int box[4][MPM_BATCH];
-        for (int l = 0; l < MPM_BATCH; l++) {
-            box[0][l] = box[2][l] = TILE;
-            box[1][l] = box[3][l] = -3;
+    for (int o0, o1, got, from; (got = next_chunk(s, me, PHASE_SCATTER, 1, &o0, &o1, &from));) {
+        for (int o = o0; o < o1; o++) {
+            int k = s->occ[o];
+            done += s->base_occ[o];
+            if (got == 2) stolen += s->base_occ[o];
+            int ox = (k % w->nbx) * MPM_BLOCK - TILE_ORIGIN, oy = (k / w->nbx) * MPM_BLOCK - TILE_ORIGIN;
+            float *tile = s->tiles + (size_t)o * TILE_FLOATS;
+            /* Zero only what the tile's last scatter touched, and track what this
+             * one touches: the merge then reads only those nodes. A block's
+             * particles mostly lie in its own cells (nodes -1 .. 8 of the 16), so
+             * this skips most of the margin that the neighbours' merges would
+             * otherwise read, often from the other core's cache. */
+            uint8_t *tb = s->box[o];
+            for (int y = tb[2]; y < tb[3]; y++)
+                memset(tile + 4 * ((size_t)y * TILE + tb[0]), 0, sizeof(float) * 4 * (size_t)(tb[1] - tb[0]));
+            int box[4][MPM_BATCH];
+            for (int l = 0; l < MPM_BATCH; l++) {
+                box[0][l] = box[2][l] = TILE;
+                box[1][l] = box[3][l] = -3;
+            }
+            for (int i = w->block_count[k]; i < w->block_count[k + 1]; i += MPM_BATCH) {
+                int n = w->block_count[k + 1] - i;
+                /* a full batch as its own copy: constant trip counts, no vector epilogues */
+                if (n >= MPM_BATCH) p2g_batch(w, t, i, MPM_BATCH, dt, tile, ox, oy, box);
+                else p2g_batch(w, t, i, n, dt, tile, ox, oy, box);
+            }
+            int x0 = TILE, x1 = -3, y0 = TILE, y1 = -3;
+            for (int l = 0; l < MPM_BATCH; l++) {
+                x0 = box[0][l] < x0 ? box[0][l] : x0;
+                x1 = box[1][l] > x1 ? box[1][l] : x1;
+                y0 = box[2][l] < y0 ? box[2][l] : y0;
+                y1 = box[3][l] > y1 ? box[3][l] : y1;
+            }
+            tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
         }
-        for (int i = w->block_count[k]; i < w->block_count[k + 1]; i += MPM_BATCH) {
-            int n = w->block_count[k + 1] - i;
-            /* a full batch as its own copy: constant trip counts, no vector epilogues */
-            if (n >= MPM_BATCH) p2g_batch(w, t, i, MPM_BATCH, dt, tile, ox, oy, box);
-            else p2g_batch(w, t, i, n, dt, tile, ox, oy, box);
-        }
-        int x0 = TILE, x1 = -3, y0 = TILE, y1 = -3;
-        for (int l = 0; l < MPM_BATCH; l++) {
-            x0 = box[0][l] < x0 ? box[0][l] : x0;
-            x1 = box[1][l] > x1 ? box[1][l] : x1;
-            y0 = box[2][l] < y0 ? box[2][l] : y0;
-            y1 = box[3][l] > y1 ? box[3][l] : y1;
-        }
-        tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
     }
     tally->busy += omp_get_wtime() - t0;
     tally->done += done;
@@ -811,7 +831,7 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
 #pragma omp single
         if (!sort_now) {
             if (w->ss->split_for != omp_get_num_threads()) partition(w, omp_get_num_threads());
-            claims_reset(w->ss, omp_get_num_threads());
+            claims_reset(w, omp_get_num_threads());
         }
         Tally tally = {0.0, 0.0, 0.0};
         p2g_team(w, &t, dt, sort_now, &tally);
@@ -881,14 +901,14 @@ static int grid_update_block(mpmWorld *w, int k, float gx, float gy) {
     return bad;
 }
 
-/* Stage 2 on the team: the active blocks, in chunks of 4 (see next_chunk).
+/* Stage 2 on the team: the active blocks, in chunks (see next_chunk).
  * Returns this thread's count of nodes whose velocity is not finite. */
 static int grid_update_team(mpmWorld *w, float dt) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     int bad = 0;
-    for (int q0, q1; next_chunk(s, me, PHASE_GRID, 4, &q0, &q1);)
+    for (int q0, q1, from; next_chunk(s, me, PHASE_GRID, 1, &q0, &q1, &from);)
         for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], gx, gy);
     /* counted here, where no thread reads it (see needs_split) */
     if (me == 0) s->since_split++;
@@ -1133,14 +1153,12 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Tally *tall
     int bad = 0;
     Extremes e;
     extremes_init(&e);
-    /* chunks of 4 occupied blocks: their particles are one contiguous range */
-    for (int o0, o1, got; (got = next_chunk(s, me, PHASE_MOVE, 4, &o0, &o1));) {
-        const int end = w->block_count[s->occ[o1 - 1] + 1];
-        double c = 0.0;
-        for (int o = o0; o < o1; o++) c += s->base_occ[o];
+    /* chunks of whole batches of particles (the owner's run costs wpp per particle) */
+    for (int i, end, got, from; (got = next_chunk(s, me, PHASE_MOVE, MPM_BATCH, &i, &end, &from));) {
+        double c = (end - i) * sh[from].wpp;
         done += c;
         if (got == 2) stolen += c;
-        for (int i0 = w->block_count[s->occ[o0]]; i0 < end; i0 += MPM_BATCH)
+        for (int i0 = i; i0 < end; i0 += MPM_BATCH)
             bad += end - i0 >= MPM_BATCH ? g2p_update_batch(w, t, i0, MPM_BATCH, dt, &e) /* constant trip counts */
                                          : g2p_update_batch(w, t, i0, end - i0, dt, &e);
     }
@@ -1269,10 +1287,10 @@ int mpm_world_step(mpmWorld *w, float dt) {
 #pragma omp single
                 {
                     partition(w, T);
-                    claims_reset(w->ss, T);
+                    claims_reset(w, T);
                 }
             } else {
-                claims_load(w->ss, me);
+                claims_load(w, me);
             }
             p2g_team(w, &t, h, sort_now, &tally);
             if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
