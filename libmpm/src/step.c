@@ -50,6 +50,13 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define MPM_SSE 1
 #endif
 
+/* a spin-wait's pause */
+static inline void mpm__pause(void) {
+#ifdef MPM_SSE
+    _mm_pause();
+#endif
+}
+
 /* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
  * The grid is row-major nx*ny nodes, seen as MPM_BLOCK x MPM_BLOCK blocks. After
  * each sort the blocks that hold particles ("occupied") and their 8 neighbours
@@ -111,6 +118,8 @@ struct mpmStepScratch {
     float *tiles;         /* tile_cap tiles of TILE_FLOATS: {m, px, py, mu} per node */
     uint8_t (*box)[4];    /* per tile: the nodes [x0, x1) x [y0, y1) its last scatter
                            * touched; the tile is zero outside them */
+    unsigned *done_ep;    /* per tile: the substep (epoch) whose scatter it holds */
+    unsigned epoch;       /* the last epoch a substep used */
     int tile_cap;
     int nomem;            /* a tile allocation failed: the step reports MPM_ERR_NOMEM */
     int *active;          /* active blocks, ascending */
@@ -146,7 +155,7 @@ static void boxes_full(uint8_t (*box)[4], int from, int to) {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->done_ep); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -172,6 +181,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
     s->box = malloc(sizeof *s->box * (size_t)s->tile_cap);
     if (s->box) boxes_full(s->box, 0, s->tile_cap);
+    s->done_ep = calloc((size_t)s->tile_cap, sizeof(unsigned)); /* epoch 0 is never used */
     s->active = malloc(sizeof(int) * (size_t)s->nkeys);
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -187,7 +197,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->done_ep && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -233,8 +243,11 @@ static void update_blocks(mpmWorld *w) {
         if (t) s->tiles = t;
         uint8_t (*b)[4] = t ? realloc(s->box, sizeof *s->box * (size_t)cap) : NULL;
         if (b) s->box = b;
-        if (t && b) {
+        unsigned *e = b ? realloc(s->done_ep, sizeof(unsigned) * (size_t)cap) : NULL;
+        if (e) s->done_ep = e;
+        if (t && b && e) {
             boxes_full(s->box, s->tile_cap, cap);
+            memset(s->done_ep + s->tile_cap, 0, sizeof(unsigned) * (size_t)(cap - s->tile_cap));
             s->tile_cap = cap;
         } else {
             s->nomem = 1;
@@ -720,8 +733,11 @@ typedef struct Tally {
 } Tally;
 
 /* Stage 1a: every occupied block scatters its particles into its own tile
- * (this thread's blocks: see partition). Ends with a barrier. */
-static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, Tally *tally) {
+ * (this thread's blocks: see partition) and marks it done for epoch ep. No
+ * barrier follows: the grid update of a block waits only for the tiles that
+ * cover it (p2g_merge_block), so a thread that finishes its scatter early
+ * starts on its grid blocks instead of idling. */
+static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, unsigned ep, Tally *tally) {
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     const double t0 = omp_get_wtime();
@@ -760,12 +776,12 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, Tally *tally) 
                 y1 = box[3][l] > y1 ? box[3][l] : y1;
             }
             tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
+            __atomic_store_n(&s->done_ep[o], ep, __ATOMIC_RELEASE); /* after the tile and its box */
         }
     }
     tally->busy += omp_get_wtime() - t0;
     tally->done += done;
     tally->stolen += stolen;
-#pragma omp barrier
 }
 
 /* Stage 1b for active block k: its nodes = the sum of the tiles that cover it,
@@ -774,7 +790,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, Tally *tally) 
  * some tile touched are written: they lie in the block-local rectangle
  * [r[0], r[1]) x [r[2], r[3]) it returns (empty if nothing reached the block);
  * every other node of the block has no mass. */
-static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride, int r[4]) {
+static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, size_t ostride, int r[4]) {
     const mpmStepScratch *s = w->ss;
     int bx = k % w->nbx, by = k / w->nbx;
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
@@ -787,6 +803,10 @@ static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride
             if (nx < 0 || ny < 0 || nx >= w->nbx || ny >= w->nbands) continue;
             int o = s->tile_of[ny * w->nbx + nx];
             if (o < 0) continue;
+            /* Wait for the tile's scatter: it was claimed before this thread
+             * left the scatter (every claim was taken), and a scatter waits
+             * for nothing, so this ends. */
+            while (__atomic_load_n(&s->done_ep[o], __ATOMIC_ACQUIRE) != ep) mpm__pause();
             const uint8_t *tb = s->box[o]; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
             int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
@@ -814,10 +834,10 @@ static void p2g_merge_block(const mpmWorld *w, int k, float *out, size_t ostride
 
 /* Stage 1 on the team: sort if the particles drifted, then scatter (ends
  * with a barrier). The merge of the tiles runs block by block inside stage 2. */
-static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, Tally *tally) {
+static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, unsigned ep, Tally *tally) {
     if (sort_now) sort_team(w);
     if (w->ss->nomem) return;
-    p2g_scatter(w, t, dt, tally);
+    p2g_scatter(w, t, dt, ep, tally);
 }
 
 /* Stage 1 alone, for the conservation tests: the merged mass and momentum
@@ -834,16 +854,19 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
             claims_reset(w, omp_get_num_threads());
         }
         Tally tally = {0.0, 0.0, 0.0};
-        p2g_team(w, &t, dt, sort_now, &tally);
+        const unsigned ep = w->ss->epoch + 1;
+        p2g_team(w, &t, dt, sort_now, ep, &tally);
+#pragma omp barrier
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
         for (int a = s->share[me].act0; !s->nomem && a < s->share[me + 1].act0; a++) {
             int k = s->active[a], r[4];
             zero_block(w, k); /* the merge writes only the nodes that have mass */
-            p2g_merge_block(w, k, (float *)(w->grid + (size_t)(k / w->nbx) * MPM_BLOCK * w->nx + (size_t)(k % w->nbx) * MPM_BLOCK),
+            p2g_merge_block(w, k, ep, (float *)(w->grid + (size_t)(k / w->nbx) * MPM_BLOCK * w->nx + (size_t)(k % w->nbx) * MPM_BLOCK),
                             (size_t)w->nx, r);
         }
     }
+    w->ss->epoch++;
 }
 
 /* ---- 2. grid update ---------------------------------------------------------------- */
@@ -873,12 +896,12 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
 /* Stage 2 for active block k: merge its tiles (stage 1b) into a block-sized
  * buffer, then momentum to velocity, gravity and the solid boundaries, into
  * gvx/gvy. Returns its count of nodes whose velocity is not finite. */
-static int grid_update_block(mpmWorld *w, int k, float gx, float gy) {
+static int grid_update_block(mpmWorld *w, int k, unsigned ep, float gx, float gy) {
     mpmStepScratch *s = w->ss;
     mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
     int bx = k % w->nbx, by = k / w->nbx, bad = 0, r[4];
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
-    p2g_merge_block(w, k, (float *)merged, MPM_BLOCK, r);
+    p2g_merge_block(w, k, ep, (float *)merged, MPM_BLOCK, r);
     /* Only the nodes with mass: g2p reads a node only if one of its
      * particles scattered to it this substep (the same stencil), so a node
      * without mass is never read and its velocity is left as it was. */
@@ -903,15 +926,13 @@ static int grid_update_block(mpmWorld *w, int k, float gx, float gy) {
 
 /* Stage 2 on the team: the active blocks, in chunks (see next_chunk).
  * Returns this thread's count of nodes whose velocity is not finite. */
-static int grid_update_team(mpmWorld *w, float dt) {
+static int grid_update_team(mpmWorld *w, float dt, unsigned ep) {
     const float gx = dt * w->def.gravity[0], gy = dt * w->def.gravity[1];
     mpmStepScratch *s = w->ss;
     const int me = omp_get_thread_num();
     int bad = 0;
     for (int q0, q1, from; next_chunk(s, me, PHASE_GRID, 1, &q0, &q1, &from);)
-        for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], gx, gy);
-    /* counted here, where no thread reads it (see needs_split) */
-    if (me == 0) s->since_split++;
+        for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], ep, gx, gy);
     return bad;
 }
 
@@ -1166,6 +1187,8 @@ static int g2p_update_team(mpmWorld *w, const MatTable *t, float dt, Tally *tall
     sh[me].done += tally->done + done;
     sh[me].stolen += tally->stolen + stolen;
     sh[me].ext = e;
+    /* counted here, where no thread reads it (see needs_split) */
+    if (me == 0) s->since_split++;
     return bad;
 }
 
@@ -1228,6 +1251,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
     int nt = sort_reserve(w, w->p.count < 2048 ? 1 : world_threads(w));
     int taken_all = 0, status = MPM_OK, grid_bad = 0, part_bad = 0; /* shared */
     const float drift0 = w->drift;
+    const unsigned epoch0 = w->ss->epoch;
 #pragma omp parallel num_threads(nt)
     {
         /* Every thread runs the controller itself, on the same shared inputs
@@ -1292,9 +1316,10 @@ int mpm_world_step(mpmWorld *w, float dt) {
             } else {
                 claims_load(w, me);
             }
-            p2g_team(w, &t, h, sort_now, &tally);
+            const unsigned ep = epoch0 + (unsigned)taken + 1u;
+            p2g_team(w, &t, h, sort_now, ep, &tally);
             if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
-            int bad = grid_update_team(w, h);
+            int bad = grid_update_team(w, h, ep);
             if (bad) {
 #pragma omp atomic
                 grid_bad += bad;
@@ -1314,6 +1339,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
         }
     }
     int taken = taken_all;
+    w->ss->epoch = epoch0 + (unsigned)taken + 1u; /* past any epoch this step used */
     if (w->ss->nomem) {
         w->ss->nomem = 0;
         w->drift = 1e30f; /* the block lists are incomplete: rebuild them next time */
