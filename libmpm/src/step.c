@@ -18,10 +18,13 @@
  * its thread's run, so data stays in one core's cache; a thread that finishes
  * its run early takes work from the end of another's (next_chunk). Called
  * outside a parallel region the stage functions run on one thread. A substep
- * costs four barriers: the controller (with the previous substep's
- * bookkeeping), the scatter, the grid update and the particle pass. Which
- * thread does what never changes a result: the step is bit-identical for any
- * thread count.
+ * costs two barriers, after the grid update (no particle moves before every
+ * grid velocity is known finite) and after the particle pass (the next
+ * substep's length needs every particle's speed). Every thread runs the
+ * controller itself on the same inputs, so it needs no `single`; and between
+ * the scatter and the grid update, a block waits only for the tiles that
+ * cover it. Which thread does what never changes a result: the step is
+ * bit-identical for any thread count.
  *
  * Quadratic B-splines; grid node (i, j) sits at the centre of cell (i, j). A
  * particle at x (metres) has base node floor(x/dx - 1) and the 3x3 nodes
