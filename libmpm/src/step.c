@@ -127,6 +127,8 @@ struct mpmStepScratch {
     int nomem;            /* a tile allocation failed: the step reports MPM_ERR_NOMEM */
     int *active;          /* active blocks, ascending */
     int nactive;
+    int obox[4];          /* the occupied blocks' bounding box [bx0, bx1) x [by0, by1) */
+    int sort_outside;     /* this sort found a particle outside its region */
     uint8_t *flag;        /* per block: bit 0 = active */
     int *sbase;           /* per particle: stencil base node, and its offsets (grid */
     float *sfx, *sfy;     /* units), from this substep's P2G, reused by its G2P */
@@ -217,29 +219,39 @@ static void zero_block(mpmWorld *w, int k) {
 }
 
 /* Rebuild the occupied and active block lists from the sort's block offsets,
- * and give every occupied block a tile. */
-static void update_blocks(mpmWorld *w) {
+ * and give every occupied block a tile. Only the blocks of region r (see
+ * sort_region) are looked at: it holds every occupied block, old and new,
+ * and their neighbours, and outside it every block is neither. */
+static void update_blocks(mpmWorld *w, const int r[4]) {
     mpmStepScratch *s = w->ss;
     const int *start = w->block_count;
-    int nk = s->nkeys, nbx = w->nbx, nby = w->nbands;
+    int nbx = w->nbx, nby = w->nbands;
     for (int a = 0; a < s->nactive; a++) s->flag[s->active[a]] = 2; /* was active */
     s->nocc = 0;
-    for (int k = 0; k < nk; k++) {
-        s->tile_of[k] = -1;
-        if (start[k + 1] == start[k]) continue;
-        s->tile_of[k] = s->nocc;
-        s->occ[s->nocc++] = k;
-        int bx = k % nbx, by = k / nbx;
-        for (int y = by - 1; y <= by + 1; y++)
-            for (int x = bx - 1; x <= bx + 1; x++)
-                if (x >= 0 && y >= 0 && x < nbx && y < nby) s->flag[y * nbx + x] |= 1;
-    }
+    s->obox[0] = nbx; s->obox[1] = 0; s->obox[2] = nby; s->obox[3] = 0;
+    for (int by = r[2]; by < r[3]; by++)
+        for (int bx = r[0]; bx < r[1]; bx++) {
+            int k = by * nbx + bx;
+            s->tile_of[k] = -1;
+            if (start[k + 1] == start[k]) continue;
+            s->tile_of[k] = s->nocc;
+            s->occ[s->nocc++] = k;
+            if (bx < s->obox[0]) s->obox[0] = bx;
+            if (bx + 1 > s->obox[1]) s->obox[1] = bx + 1;
+            if (by < s->obox[2]) s->obox[2] = by;
+            if (by + 1 > s->obox[3]) s->obox[3] = by + 1;
+            for (int y = by - 1; y <= by + 1; y++)
+                for (int x = bx - 1; x <= bx + 1; x++)
+                    if (x >= 0 && y >= 0 && x < nbx && y < nby) s->flag[y * nbx + x] |= 1;
+        }
     s->nactive = 0;
-    for (int k = 0; k < nk; k++) {
-        if (s->flag[k] & 1) s->active[s->nactive++] = k;
-        else if (s->flag[k] == 2) zero_block(w, k);
-        s->flag[k] &= 1;
-    }
+    for (int by = r[2]; by < r[3]; by++)
+        for (int bx = r[0]; bx < r[1]; bx++) {
+            int k = by * nbx + bx;
+            if (s->flag[k] & 1) s->active[s->nactive++] = k;
+            else if (s->flag[k] == 2) zero_block(w, k);
+            s->flag[k] &= 1;
+        }
     if (s->nocc > s->tile_cap) {
         int cap = s->nocc > 2 * s->tile_cap ? s->nocc : 2 * s->tile_cap;
         float *t = realloc(s->tiles, sizeof(float) * TILE_FLOATS * (size_t)cap);
@@ -427,10 +439,6 @@ static int next_chunk(mpmStepScratch *s, int me, int ph, int unit, int *lo, int 
  * the whole team: per-thread histograms of contiguous particle ranges, merged
  * in thread order, give exactly the serial stable order for any thread count. */
 
-static inline int particle_key(const mpmWorld *w, double x, double y) {
-    int cx = (int)(x * (double)w->inv_dx), cy = (int)(y * (double)w->inv_dx);
-    return (cy / MPM_BLOCK) * w->nbx + cx / MPM_BLOCK;
-}
 
 /* Make room for the per-thread sort histograms of a team of nt threads;
  * returns the team size that fits. */
@@ -451,33 +459,69 @@ static int sort_reserve(mpmWorld *w, int nt) {
     return nt;
 }
 
-/* The sort, called by every thread of the team (or outside a parallel region). */
-static void sort_team(mpmWorld *w) {
+/* The blocks a sort looks at, [r0, r1) x [r2, r3): while the particles have
+ * moved less than a block since the last sort (the drift bound), each is at
+ * most one block from the old occupied blocks' bounding box, so the box
+ * grown by 2 blocks holds every block that is or was occupied or active;
+ * otherwise (and after particles were added or removed) the whole domain.
+ * So a sort's cost follows the occupied blocks, not the domain. */
+static void sort_region(const mpmWorld *w, float drift, int r[4]) {
+    const mpmStepScratch *s = w->ss;
+    if (s->nocc > 0 && drift < (float)MPM_BLOCK && !s->sort_outside) {
+        r[0] = s->obox[0] - 2 > 0 ? s->obox[0] - 2 : 0;
+        r[1] = s->obox[1] + 2 < w->nbx ? s->obox[1] + 2 : w->nbx;
+        r[2] = s->obox[2] - 2 > 0 ? s->obox[2] - 2 : 0;
+        r[3] = s->obox[3] + 2 < w->nbands ? s->obox[3] + 2 : w->nbands;
+    } else {
+        r[0] = r[2] = 0;
+        r[1] = w->nbx;
+        r[3] = w->nbands;
+    }
+}
+
+/* The sort, called by every thread of the team (or outside a parallel region),
+ * after the particles moved at most drift cells since the last. */
+static void sort_team(mpmWorld *w, float drift) {
     mpmParticles *p = &w->p;
     mpmStepScratch *s = w->ss;
-    int n = p->count, nkeys = s->nkeys;
+    int n = p->count, nkeys = s->nkeys, nbx = w->nbx;
     int *start = w->block_count;
     int T = omp_get_num_threads(), t = omp_get_thread_num();
     int lo = (int)((long long)n * t / T), hi = (int)((long long)n * (t + 1) / T);
     int *h = s->hist + (size_t)t * nkeys;
-    memset(h, 0, sizeof(int) * (size_t)nkeys);
-    for (int i = lo; i < hi; i++) {
-        int k = particle_key(w, p->x[i], p->y[i]);
-        w->key[i] = k;
-        h[k]++;
-    }
+    int r[4];
+    for (;;) {
+        sort_region(w, drift, r); /* the same on every thread: reads only what the last sort left */
+        for (int by = r[2]; by < r[3]; by++) memset(h + by * nbx + r[0], 0, sizeof(int) * (size_t)(r[1] - r[0]));
+        int out = 0;
+        for (int i = lo; i < hi; i++) {
+            int cx = (int)(p->x[i] * (double)w->inv_dx), cy = (int)(p->y[i] * (double)w->inv_dx);
+            int bx = cx / MPM_BLOCK, by = cy / MPM_BLOCK, k = by * nbx + bx;
+            out |= bx < r[0] || bx >= r[1] || by < r[2] || by >= r[3];
+            w->key[i] = k;
+            h[k]++;
+        }
+        /* a particle outside the region (never expected: a guard): the whole domain */
+        if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
 #pragma omp barrier
+        if (!__atomic_load_n(&s->sort_outside, __ATOMIC_RELAXED) || (r[0] == 0 && r[2] == 0 && r[1] == nbx && r[3] == w->nbands)) break;
+    }
 #pragma omp single
     {
+        /* per block and thread, in this order: the serial stable order */
         int run = 0;
-        for (int k = 0; k < nkeys; k++) {
-            start[k] = run;
-            for (int u = 0; u < T; u++) {
-                int *c = s->hist + (size_t)u * nkeys + k;
-                int v = *c;
-                *c = run;
-                run += v;
+        for (int by = r[2]; by < r[3]; by++) {
+            for (int bx = r[0]; bx < r[1]; bx++) {
+                int k = by * nbx + bx;
+                start[k] = run;
+                for (int u = 0; u < T; u++) {
+                    int *c = s->hist + (size_t)u * nkeys + k;
+                    int v = *c;
+                    *c = run;
+                    run += v;
+                }
             }
+            start[by * nbx + r[1]] = run; /* the end of the row's last block (or the next row's first) */
         }
         start[nkeys] = run;
     }
@@ -505,7 +549,8 @@ static void sort_team(mpmWorld *w) {
             *f[k] = s->f[k];
             s->f[k] = tmp;
         }
-        update_blocks(w);
+        update_blocks(w, r);
+        s->sort_outside = 0;
         partition(w, T);
         claims_reset(w, T);
         w->drift = 0.0f;
@@ -837,8 +882,8 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
 
 /* Stage 1 on the team: sort if the particles drifted, then scatter (ends
  * with a barrier). The merge of the tiles runs block by block inside stage 2. */
-static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, unsigned ep, Tally *tally) {
-    if (sort_now) sort_team(w);
+static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, float drift, unsigned ep, Tally *tally) {
+    if (sort_now) sort_team(w, drift);
     if (w->ss->nomem) return;
     p2g_scatter(w, t, dt, ep, tally);
 }
@@ -858,7 +903,7 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
         }
         Tally tally = {0.0, 0.0, 0.0};
         const unsigned ep = w->ss->epoch + 1;
-        p2g_team(w, &t, dt, sort_now, ep, &tally);
+        p2g_team(w, &t, dt, sort_now, w->drift, ep, &tally);
 #pragma omp barrier
         const mpmStepScratch *s = w->ss;
         const int me = omp_get_thread_num();
@@ -1304,6 +1349,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
             }
             if (!go) break;
             int sort_now = drift > MAX_DRIFT;
+            const float moved = drift; /* since the last sort */
             Tally tally = {0.0, 0.0, 0.0};
             if (sort_now) {
                 drift = 0.0f; /* sort_team splits and loads the claims */
@@ -1320,7 +1366,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
                 claims_load(w, me);
             }
             const unsigned ep = epoch0 + (unsigned)taken + 1u;
-            p2g_team(w, &t, h, sort_now, ep, &tally);
+            p2g_team(w, &t, h, sort_now, moved, ep, &tally);
             if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
             int bad = grid_update_team(w, h, ep);
             if (bad) {
