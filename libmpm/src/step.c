@@ -136,6 +136,7 @@ struct mpmStepScratch {
                            * active blocks): separate arrays so g2p can gather them
                            * across a batch of particles */
     int *hist;            /* hist_threads * nkeys: per-thread histograms of the sort */
+    float *whist;         /* the same, of model cost (partition) */
     int hist_threads;
     Share *share;         /* hist_threads + 1: the team's split of the work (partition) */
     int split_for;        /* the team size share was split for (0: none) */
@@ -160,7 +161,7 @@ static void boxes_full(uint8_t (*box)[4], int from, int to) {
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->done_ep); free(s->active); free(s->flag); free(s->hist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->done_ep); free(s->active); free(s->flag); free(s->hist); free(s->whist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -190,6 +191,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->active = malloc(sizeof(int) * (size_t)s->nkeys);
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
+    s->whist = malloc(sizeof(float) * (size_t)s->nkeys);
     s->hist_threads = 1;
     s->share = calloc(2, sizeof(Share));
     s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
@@ -202,7 +204,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->done_ep && s->active && s->flag && s->hist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->done_ep && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -289,6 +291,15 @@ static void split_runs(const double *cost, int n, int T, int *first) {
     first[T] = n;
 }
 
+/* A particle's cost by model, relative to an inviscid fluid's (one-thread ns
+ * per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly 31.4,
+ * snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). The sort
+ * sums it per block into base_occ. */
+static float model_cost(const mpmMaterialDef *md) {
+    return md->model == MPM_MODEL_SAND ? 1.5f : md->model == MPM_MODEL_SNOW ? 1.1f
+         : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5f : 1.0f;
+}
+
 /* Split the work of a team of T threads (T <= hist_threads) into contiguous
  * runs of blocks of about equal cost. Thread t scatters the occupied blocks of
  * its run and moves their particles, and merges and updates the active blocks
@@ -306,21 +317,6 @@ static void split_runs(const double *cost, int n, int T, int *first) {
 static void partition(mpmWorld *w, int T) {
     mpmStepScratch *s = w->ss;
     Share *sh = s->share;
-    const int *start = w->block_count;
-    /* A particle's cost by model, relative to an inviscid fluid's (one-thread
-     * ns per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly
-     * 31.4, snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). */
-    double weight[MPM_MAX_MATERIALS];
-    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
-        const mpmMaterialDef *md = &w->def.materials[m];
-        weight[m] = md->model == MPM_MODEL_SAND ? 1.5 : md->model == MPM_MODEL_SNOW ? 1.1
-                  : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5 : 1.0;
-    }
-    for (int o = 0; o < s->nocc; o++) {
-        double c = 0.0;
-        for (int i = start[s->occ[o]]; i < start[s->occ[o] + 1]; i++) c += weight[w->p.mat[i]];
-        s->base_occ[o] = c;
-    }
     /* each thread's measured time per unit of cost (over what it ran, its own
      * or stolen) */
     double rate[MPM_MAX_THREADS_SPLIT];
@@ -449,6 +445,9 @@ static int sort_reserve(mpmWorld *w, int nt) {
         int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
         if (!h) return s->hist_threads;
         s->hist = h;
+        float *wh = realloc(s->whist, sizeof(float) * (size_t)s->nkeys * (size_t)nt);
+        if (!wh) return s->hist_threads;
+        s->whist = wh;
         Share *sh = calloc((size_t)nt + 1, sizeof(Share));
         if (!sh) return s->hist_threads;
         free(s->share);
@@ -489,10 +488,16 @@ static void sort_team(mpmWorld *w, float drift) {
     int T = omp_get_num_threads(), t = omp_get_thread_num();
     int lo = (int)((long long)n * t / T), hi = (int)((long long)n * (t + 1) / T);
     int *h = s->hist + (size_t)t * nkeys;
+    float *wh = s->whist + (size_t)t * nkeys;
+    float cost[MPM_MAX_MATERIALS];
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) cost[m] = model_cost(&w->def.materials[m]);
     int r[4];
     for (;;) {
         sort_region(w, drift, r); /* the same on every thread: reads only what the last sort left */
-        for (int by = r[2]; by < r[3]; by++) memset(h + by * nbx + r[0], 0, sizeof(int) * (size_t)(r[1] - r[0]));
+        for (int by = r[2]; by < r[3]; by++) {
+            memset(h + by * nbx + r[0], 0, sizeof(int) * (size_t)(r[1] - r[0]));
+            memset(wh + by * nbx + r[0], 0, sizeof(float) * (size_t)(r[1] - r[0]));
+        }
         int out = 0;
         for (int i = lo; i < hi; i++) {
             int cx = (int)(p->x[i] * (double)w->inv_dx), cy = (int)(p->y[i] * (double)w->inv_dx);
@@ -500,6 +505,7 @@ static void sort_team(mpmWorld *w, float drift) {
             out |= bx < r[0] || bx >= r[1] || by < r[2] || by >= r[3];
             w->key[i] = k;
             h[k]++;
+            wh[k] += cost[p->mat[i]];
         }
         /* a particle outside the region (never expected: a guard): the whole domain */
         if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
@@ -524,19 +530,30 @@ static void sort_team(mpmWorld *w, float drift) {
             start[by * nbx + r[1]] = run; /* the end of the row's last block (or the next row's first) */
         }
         start[nkeys] = run;
+        /* the new block lists and split now, so that each thread gathers the
+         * particles of its own run into its own cache */
+        update_blocks(w, r);
+        for (int o = 0; o < s->nocc; o++) {
+            double c = 0.0;
+            for (int u = 0; u < T; u++) c += s->whist[(size_t)u * nkeys + s->occ[o]];
+            s->base_occ[o] = c;
+        }
+        partition(w, T);
+        claims_reset(w, T);
     }
     for (int i = lo; i < hi; i++) w->perm[h[w->key[i]]++] = i; /* perm[new] = old, stable */
 #pragma omp barrier
     float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; i++) {
+    const int g0 = run_particle(w, s->share[t].occ0), g1 = run_particle(w, s->share[t + 1].occ0);
+    for (int i = g0; i < g1; i++) {
         int o = w->perm[i];
         s->x[i] = p->x[o];
         s->y[i] = p->y[o];
         for (int k = 0; k < NFLOAT; k++) s->f[k][i] = src[k][o];
         s->mat[i] = p->mat[o];
     }
-    /* implicit barrier: swap the sorted copies in */
+#pragma omp barrier
+    /* swap the sorted copies in */
 #pragma omp single
     {
         double *d = p->x; p->x = s->x; s->x = d;
@@ -549,10 +566,7 @@ static void sort_team(mpmWorld *w, float drift) {
             *f[k] = s->f[k];
             s->f[k] = tmp;
         }
-        update_blocks(w, r);
         s->sort_outside = 0;
-        partition(w, T);
-        claims_reset(w, T);
         w->drift = 0.0f;
     }
 }
