@@ -5,7 +5,10 @@
  * -p: instead, the machine's own two-core ceiling for each scene: one
  * single-threaded world alone against two single-threaded worlds stepped at the
  * same time from two threads (no sharing at all between them), runs
- * interleaved; prints their combined throughput over the lone one's.
+ * interleaved; prints their combined throughput over the lone one's, and (on
+ * Linux) the lone world's throughput pinned to CPU 0 and to CPU 1: on a
+ * shared virtual machine the two cores need not be equally fast, and a
+ * 2-thread speedup cannot exceed (cpu0 + cpu1) / max(cpu0, cpu1).
  *
  * Scenes:
  *   water128  the mpm88 scene: 8192 water particles in a square block
@@ -27,8 +30,12 @@
  * (CLOCK_PROCESS_CPUTIME_ID, all threads, spin-waits included) is reported as
  * well, and the fastest run ("best"): a 1-thread CPU figure is load-independent.
  */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime */
+#define _GNU_SOURCE /* clock_gettime; sched_setaffinity for -p */
 #include "mpm.h"
+
+#ifdef __linux__
+#include <sched.h>
+#endif
 
 #include <math.h>
 #include <omp.h>
@@ -343,13 +350,33 @@ static double pair_once(const Scene *sc, const char *level) {
     return wall > 0.0 ? (work[0] + work[1]) / wall : 0.0;
 }
 
+/* One run of a scene's 1-thread world with the calling thread pinned to cpu
+ * (Linux; elsewhere, or if pinning fails, returns 0). Mpss. */
+static double pinned_once(const Scene *sc, const char *level, int cpu, Result *r) {
+#ifdef __linux__
+    cpu_set_t old, one;
+    if (sched_getaffinity(0, sizeof old, &old) != 0) return 0.0;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (sched_setaffinity(0, sizeof one, &one) != 0) return 0.0;
+    double wall = 0.0, cpus = 0.0;
+    int ok = run_once(sc, 1, level, &wall, &cpus, r, 0);
+    sched_setaffinity(0, sizeof old, &old);
+    return ok && wall > 0.0 ? (double)r->particles * (double)r->substeps * 1e-6 / wall : 0.0;
+#else
+    (void)sc; (void)level; (void)cpu; (void)r;
+    return 0.0;
+#endif
+}
+
 static void pair_ceiling(const char *only, int runs, const char *level) {
-    printf("two-core ceiling: one 1-thread world alone vs two 1-thread worlds at once (median of %d interleaved runs)\n\n", runs);
-    printf("%-9s %12s %14s %8s\n", "scene", "alone Mpss", "two, sum Mpss", "ratio");
+    printf("two-core ceiling: one 1-thread world alone vs two 1-thread worlds at once (median of %d interleaved runs);\n"
+           "cpu0, cpu1: the lone world pinned to each core\n\n", runs);
+    printf("%-9s %12s %14s %8s %10s %10s\n", "scene", "alone Mpss", "two, sum Mpss", "ratio", "cpu0 Mpss", "cpu1 Mpss");
     for (int s = 0; s < NSCENES; s++) {
         const Scene *sc = &scenes[s];
         if (!wanted(only, sc->name)) continue;
-        double one[MAX_RUNS], two[MAX_RUNS], ratio[MAX_RUNS];
+        double one[MAX_RUNS], two[MAX_RUNS], ratio[MAX_RUNS], c0[MAX_RUNS], c1[MAX_RUNS];
         Result r;
         memset(&r, 0, sizeof r);
         int k = 0;
@@ -359,13 +386,15 @@ static void pair_ceiling(const char *only, int runs, const char *level) {
             one[k] = (double)r.particles * (double)r.substeps * 1e-6 / wall;
             two[k] = pair_once(sc, level);
             ratio[k] = two[k] / one[k];
+            c0[k] = pinned_once(sc, level, 0, &r);
+            c1[k] = pinned_once(sc, level, 1, &r);
         }
         if (k < runs) {
             printf("%-9s skipped (cannot read %s)\n", sc->name, level);
             continue;
         }
         double a = median(one, runs), b = median(two, runs), q = median(ratio, runs);
-        printf("%-9s %12.2f %14.2f %7.2fx\n", sc->name, a, b, q);
+        printf("%-9s %12.2f %14.2f %7.2fx %10.2f %10.2f\n", sc->name, a, b, q, median(c0, runs), median(c1, runs));
         fflush(stdout);
     }
 }
