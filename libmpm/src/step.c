@@ -31,6 +31,13 @@
  * base + (0..2); its offset to node base+a is (a - fx) dx with
  * fx = x/dx - 0.5 - base in [0.5, 1.5).
  */
+#if defined(__unix__) || defined(__APPLE__)
+#define _POSIX_C_SOURCE 200112L /* sched_yield */
+#include <sched.h>
+#define MPM_YIELD() sched_yield()
+#else
+#define MPM_YIELD() ((void)0)
+#endif
 #include "internal.h"
 #include "linalg.h"
 
@@ -53,8 +60,15 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 #define MPM_SSE 1
 #endif
 
-/* a spin-wait's pause */
-static inline void mpm__pause(void) {
+/* One round of a spin-wait: a pause, and after about a thousand rounds
+ * (tens of microseconds) a yield, so that a waiter does not hold the core
+ * that the thread it waits for needs (more threads than cores, a busy
+ * machine, OMP_WAIT_POLICY=passive). */
+static inline void mpm__spin(int *rounds) {
+    if (++*rounds > 1024) {
+        MPM_YIELD();
+        return;
+    }
 #ifdef MPM_SSE
     _mm_pause();
 #endif
@@ -868,7 +882,7 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
             /* Wait for the tile's scatter: it was claimed before this thread
              * left the scatter (every claim was taken), and a scatter waits
              * for nothing, so this ends. */
-            while (__atomic_load_n(&s->done_ep[o], __ATOMIC_ACQUIRE) != ep) mpm__pause();
+            for (int rounds = 0; __atomic_load_n(&s->done_ep[o], __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds);
             const uint8_t *tb = s->box[o]; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
             int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
