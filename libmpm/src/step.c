@@ -908,8 +908,9 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
     }
 }
 
-/* Stage 1 on the team: sort if the particles drifted, then scatter (ends
- * with a barrier). The merge of the tiles runs block by block inside stage 2. */
+/* Stage 1 on the team: sort if the particles drifted (drift cells since the
+ * last sort), then scatter (no barrier after it: see p2g_scatter). The merge
+ * of the tiles runs block by block inside stage 2. */
 static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, float drift, unsigned ep, Tally *tally) {
     if (sort_now) sort_team(w, drift);
     if (w->ss->nomem) return;
