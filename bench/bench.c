@@ -240,6 +240,9 @@ typedef struct Result {
     int hash_stable;     /* every run ended in the same state */
 } Result;
 
+/* A result's work, M particle-substeps. */
+static double result_work(const Result *r) { return (double)r->particles * (double)r->substeps * 1e-6; }
+
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -362,7 +365,7 @@ static double pinned_once(const Scene *sc, const char *level, int cpu, Result *r
     double wall = 0.0, cpus = 0.0;
     int ok = run_once(sc, 1, level, &wall, &cpus, r, 0);
     sched_setaffinity(0, sizeof old, &old);
-    return ok && wall > 0.0 ? (double)r->particles * (double)r->substeps * 1e-6 / wall : 0.0;
+    return ok && wall > 0.0 ? result_work(r) / wall : 0.0;
 #else
     (void)sc; (void)level; (void)cpu; (void)r;
     return 0.0;
@@ -383,7 +386,7 @@ static void pair_ceiling(const char *only, int runs, const char *level) {
         for (; k < runs; k++) {
             double wall, cpu;
             if (!run_once(sc, 1, level, &wall, &cpu, &r, k == 0)) break;
-            one[k] = (double)r.particles * (double)r.substeps * 1e-6 / wall;
+            one[k] = result_work(&r) / wall;
             two[k] = pair_once(sc, level);
             ratio[k] = two[k] / one[k];
             c0[k] = pinned_once(sc, level, 0, &r);
@@ -469,9 +472,8 @@ int main(int argc, char **argv) {
         failed |= !det;
         for (int k = 0; k < nthreads; k++) {
             const Result *r = &res[k];
-            double mpss = (double)r->particles * (double)r->substeps / r->seconds * 1e-6;
+            double work = result_work(r), mpss = work / r->seconds;
             double msf = 1e3 * r->seconds / sc->frames;
-            double work = (double)r->particles * (double)r->substeps * 1e-6;
             double best = work / r->best, percpu = work / r->cpu;
             double sp = speedup[k];
             char note[96] = "";

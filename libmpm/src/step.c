@@ -127,15 +127,21 @@ typedef struct Share {
     char pad[256 - 7 * 8 - 3 * sizeof(int) - sizeof(Extremes)];
 } Share;
 typedef char mpm__share_is_256_bytes[sizeof(Share) == 256 ? 1 : -1];
+/* What a tile's last scatter left: the substep (epoch) it holds, and the
+ * nodes [box[0], box[1]) x [box[2], box[3]) it touched; the tile is zero
+ * outside them. */
+typedef struct TileMark {
+    unsigned ep;
+    uint8_t box[4];
+} TileMark;
+
 struct mpmStepScratch {
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
     int nocc;
     int *tile_of;         /* per block: its tile in tiles (the index in occ), or -1 */
     float *tiles;         /* tile_cap tiles of TILE_FLOATS: {m, px, py, mu} per node */
-    uint8_t (*box)[4];    /* per tile: the nodes [x0, x1) x [y0, y1) its last scatter
-                           * touched; the tile is zero outside them */
-    unsigned *done_ep;    /* per tile: the substep (epoch) whose scatter it holds */
+    TileMark *mark;       /* per tile: what its last scatter left (TileMark) */
     unsigned epoch;       /* the last epoch a substep used */
     int tile_cap;
     int nomem;            /* a tile allocation failed: the step reports MPM_ERR_NOMEM */
@@ -164,18 +170,20 @@ struct mpmStepScratch {
 };
 
 /* Fresh tiles hold garbage: mark them as touched everywhere, so that their
- * first scatter zeroes them whole. */
-static void boxes_full(uint8_t (*box)[4], int from, int to) {
+ * first scatter zeroes them whole, and as holding epoch 0, which no substep
+ * uses. */
+static void marks_fresh(TileMark *mark, int from, int to) {
     for (int o = from; o < to; o++) {
-        box[o][0] = box[o][2] = 0;
-        box[o][1] = box[o][3] = TILE;
+        mark[o].ep = 0;
+        mark[o].box[0] = mark[o].box[2] = 0;
+        mark[o].box[1] = mark[o].box[3] = TILE;
     }
 }
 
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
-    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->box); free(s->done_ep); free(s->active); free(s->flag); free(s->hist); free(s->whist); free(s->gvx); free(s->gvy);
+    free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->mark); free(s->active); free(s->flag); free(s->hist); free(s->whist); free(s->gvx); free(s->gvy);
     free(s->sbase); free(s->sfx); free(s->sfy);
     free(s->x); free(s->y); free(s->mat);
     for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
@@ -199,9 +207,8 @@ int mpm__step_alloc(mpmWorld *w) {
     if (s->tile_cap > 16384) s->tile_cap = 16384;
     if (s->tile_cap < 1) s->tile_cap = 1;
     s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
-    s->box = malloc(sizeof *s->box * (size_t)s->tile_cap);
-    if (s->box) boxes_full(s->box, 0, s->tile_cap);
-    s->done_ep = calloc((size_t)s->tile_cap, sizeof(unsigned)); /* epoch 0 is never used */
+    s->mark = malloc(sizeof *s->mark * (size_t)s->tile_cap);
+    if (s->mark) marks_fresh(s->mark, 0, s->tile_cap);
     s->active = malloc(sizeof(int) * (size_t)s->nkeys);
     s->flag = calloc((size_t)s->nkeys, 1);
     s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -218,7 +225,7 @@ int mpm__step_alloc(mpmWorld *w) {
     s->x = malloc(sizeof(double) * cap);
     s->y = malloc(sizeof(double) * cap);
     s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->box && s->done_ep && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->mark && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
     for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
     if (!ok) {
         mpm__step_free(w);
@@ -272,13 +279,10 @@ static void update_blocks(mpmWorld *w, const int r[4]) {
         int cap = s->nocc > 2 * s->tile_cap ? s->nocc : 2 * s->tile_cap;
         float *t = realloc(s->tiles, sizeof(float) * TILE_FLOATS * (size_t)cap);
         if (t) s->tiles = t;
-        uint8_t (*b)[4] = t ? realloc(s->box, sizeof *s->box * (size_t)cap) : NULL;
-        if (b) s->box = b;
-        unsigned *e = b ? realloc(s->done_ep, sizeof(unsigned) * (size_t)cap) : NULL;
-        if (e) s->done_ep = e;
-        if (t && b && e) {
-            boxes_full(s->box, s->tile_cap, cap);
-            memset(s->done_ep + s->tile_cap, 0, sizeof(unsigned) * (size_t)(cap - s->tile_cap));
+        TileMark *m = t ? realloc(s->mark, sizeof *s->mark * (size_t)cap) : NULL;
+        if (m) s->mark = m;
+        if (t && m) {
+            marks_fresh(s->mark, s->tile_cap, cap);
             s->tile_cap = cap;
         } else {
             s->nomem = 1;
@@ -506,7 +510,9 @@ static void sort_team(mpmWorld *w, float drift) {
     float cost[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) cost[m] = model_cost(&w->def.materials[m]);
     int r[4];
-    for (;;) {
+    /* a second pass only if the first found a particle outside its region
+     * (never expected: a guard); sort_region then gives the whole domain */
+    for (int pass = 0; pass < 2; pass++) {
         sort_region(w, drift, r); /* the same on every thread: reads only what the last sort left */
         for (int by = r[2]; by < r[3]; by++) {
             memset(h + by * nbx + r[0], 0, sizeof(int) * (size_t)(r[1] - r[0]));
@@ -521,10 +527,9 @@ static void sort_team(mpmWorld *w, float drift) {
             h[k]++;
             wh[k] += cost[p->mat[i]];
         }
-        /* a particle outside the region (never expected: a guard): the whole domain */
         if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
 #pragma omp barrier
-        if (!__atomic_load_n(&s->sort_outside, __ATOMIC_RELAXED) || (r[0] == 0 && r[2] == 0 && r[1] == nbx && r[3] == w->nbands)) break;
+        if (!__atomic_load_n(&s->sort_outside, __ATOMIC_RELAXED)) break;
     }
 #pragma omp single
     {
@@ -830,7 +835,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, unsigned ep, T
              * particles mostly lie in its own cells (nodes -1 .. 8 of the 16), so
              * this skips most of the margin that the neighbours' merges would
              * otherwise read, often from the other core's cache. */
-            uint8_t *tb = s->box[o];
+            uint8_t *tb = s->mark[o].box;
             for (int y = tb[2]; y < tb[3]; y++)
                 memset(tile + 4 * ((size_t)y * TILE + tb[0]), 0, sizeof(float) * 4 * (size_t)(tb[1] - tb[0]));
             int box[4][MPM_BATCH];
@@ -852,7 +857,7 @@ static void p2g_scatter(mpmWorld *w, const MatTable *t, float dt, unsigned ep, T
                 y1 = box[3][l] > y1 ? box[3][l] : y1;
             }
             tb[0] = (uint8_t)x0; tb[1] = (uint8_t)(x1 + 3); tb[2] = (uint8_t)y0; tb[3] = (uint8_t)(y1 + 3);
-            __atomic_store_n(&s->done_ep[o], ep, __ATOMIC_RELEASE); /* after the tile and its box */
+            __atomic_store_n(&s->mark[o].ep, ep, __ATOMIC_RELEASE); /* after the tile and its box */
         }
     }
     tally->busy += omp_get_wtime() - t0;
@@ -882,8 +887,8 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
             /* Wait for the tile's scatter: it was claimed before this thread
              * left the scatter (every claim was taken), and a scatter waits
              * for nothing, so this ends. */
-            for (int rounds = 0; __atomic_load_n(&s->done_ep[o], __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds);
-            const uint8_t *tb = s->box[o]; /* the tile is zero outside */
+            for (int rounds = 0; __atomic_load_n(&s->mark[o].ep, __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds);
+            const uint8_t *tb = s->mark[o].box; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
             int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
             int ya = y0 > oy + tb[2] ? y0 : oy + tb[2], yb = y1 < oy + tb[3] ? y1 : oy + tb[3];
