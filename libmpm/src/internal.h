@@ -59,6 +59,7 @@ struct mpmWorld {
     int *perm;             /* scratch for the sort, capacity */
     float drift;           /* largest displacement since the last sort, cells */
     mpmStepScratch *ss;    /* step.c's sparse-block and sort state (mpm__step_alloc) */
+    void *lanes;           /* the one block every per-particle array is carved from (mpmLanes) */
     mpmStats stats;
     char error[256];
 };
@@ -92,6 +93,21 @@ void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y
 void mpm__refresh_stats(mpmWorld *w);
 
 /* ---- step.c ---- */
+/* Per-particle arrays ("lanes": the particles, key, perm, and step.c's stencil
+ * cache and sort spares) are carved from one block, each starting on its own
+ * 64-byte line of a 4 KiB page. Allocated one by one, large arrays come from
+ * mmap and all start at the same page offset: element i of the ~30 arrays a
+ * particle pass or the sort's gather streams then falls in one L1 set (12
+ * ways), and loads alias stores 4 KiB apart. With the default capacity that
+ * made the sort's gather 3x slower (8192 particles, capacity 65536: 176-204 against 56-59 us per sort, one thread). mpm__lanes_take with base
+ * NULL only counts, so the block can be sized by a first pass. */
+typedef struct mpmLanes {
+    char *base; /* page-aligned block, or NULL: count only */
+    size_t off; /* bytes used */
+    unsigned n; /* lanes taken */
+} mpmLanes;
+void *mpm__lanes_take(mpmLanes *l, size_t bytes);
+void mpm__step_lanes(mpmWorld *w, mpmLanes *l); /* step.c's lanes */
 int mpm__step_alloc(mpmWorld *w);   /* called by mpm_world_create; MPM_OK or MPM_ERR_NOMEM */
 void mpm__step_free(mpmWorld *w);   /* called by mpm_world_destroy */
 void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conservation tests */

@@ -184,9 +184,6 @@ void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
     free(s->occ); free(s->tile_of); free(s->share); free(s->cost); free(s->base_occ); free(s->tiles); free(s->mark); free(s->active); free(s->flag); free(s->hist); free(s->whist); free(s->gvx); free(s->gvy);
-    free(s->sbase); free(s->sfx); free(s->sfy);
-    free(s->x); free(s->y); free(s->mat);
-    for (int k = 0; k < NFLOAT; k++) free(s->f[k]);
     free(s);
     w->ss = NULL;
 }
@@ -195,7 +192,6 @@ int mpm__step_alloc(mpmWorld *w) {
     mpmStepScratch *s = calloc(1, sizeof *s);
     if (!s) return MPM_ERR_NOMEM;
     w->ss = s;
-    size_t cap = (size_t)w->p.capacity;
     s->nkeys = w->nbands * w->nbx;
     s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
     s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -203,7 +199,7 @@ int mpm__step_alloc(mpmWorld *w) {
      * block holds at least one particle), so a running world's heap does not
      * grow; capped at 16384 tiles (64 MiB, touched only as far as used),
      * beyond which update_blocks grows the pool. */
-    s->tile_cap = s->nkeys < w->p.capacity ? s->nkeys : w->p.capacity;
+    s->tile_cap = s->nkeys < w->def.capacity ? s->nkeys : w->def.capacity;
     if (s->tile_cap > 16384) s->tile_cap = 16384;
     if (s->tile_cap < 1) s->tile_cap = 1;
     s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
@@ -217,21 +213,27 @@ int mpm__step_alloc(mpmWorld *w) {
     s->share = calloc(2, sizeof(Share));
     s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
     s->base_occ = malloc(sizeof(double) * (size_t)s->nkeys);
-    s->sbase = malloc(sizeof(int) * cap);
-    s->sfx = malloc(sizeof(float) * cap);
-    s->sfy = malloc(sizeof(float) * cap);
     s->gvx = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
     s->gvy = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
-    s->x = malloc(sizeof(double) * cap);
-    s->y = malloc(sizeof(double) * cap);
-    s->mat = malloc(cap);
-    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->mark && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy && s->sbase && s->sfx && s->sfy && s->x && s->y && s->mat;
-    for (int k = 0; k < NFLOAT; k++) ok &= (s->f[k] = malloc(sizeof(float) * cap)) != NULL;
+    int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->mark && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy;
     if (!ok) {
         mpm__step_free(w);
         return MPM_ERR_NOMEM;
     }
     return MPM_OK;
+}
+
+/* The per-particle arrays of the step (see mpmLanes). */
+void mpm__step_lanes(mpmWorld *w, mpmLanes *l) {
+    mpmStepScratch *s = w->ss;
+    size_t cap = (size_t)w->def.capacity;
+    s->sbase = mpm__lanes_take(l, sizeof(int) * cap);
+    s->sfx = mpm__lanes_take(l, sizeof(float) * cap);
+    s->sfy = mpm__lanes_take(l, sizeof(float) * cap);
+    s->x = mpm__lanes_take(l, sizeof(double) * cap);
+    s->y = mpm__lanes_take(l, sizeof(double) * cap);
+    for (int k = 0; k < NFLOAT; k++) s->f[k] = mpm__lanes_take(l, sizeof(float) * cap);
+    s->mat = mpm__lanes_take(l, cap);
 }
 
 static void zero_block(mpmWorld *w, int k) {

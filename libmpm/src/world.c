@@ -123,35 +123,39 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
     return MPM_OK;
 }
 
-static void free_particles(mpmParticles *p) {
-    free(p->x);
-    free(p->y);
-    p->x = p->y = NULL;
-    float **f[] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
-                   &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
-    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) {
-        free(*f[k]);
-        *f[k] = NULL;
-    }
-    free(p->mat);
-    p->mat = NULL;
+void *mpm__lanes_take(mpmLanes *l, size_t bytes) {
+    size_t at = (l->off + 4095) / 4096 * 4096 + 64 * (l->n++ % 64);
+    l->off = at + bytes;
+    return l->base ? l->base + at : NULL;
 }
 
-static int alloc_particles(mpmParticles *p, int cap) {
-    p->x = malloc(sizeof(double) * (size_t)cap);
-    p->y = malloc(sizeof(double) * (size_t)cap);
+static void world_lanes(mpmWorld *w, mpmLanes *l) {
+    mpmParticles *p = &w->p;
+    size_t cap = (size_t)w->def.capacity;
+    p->x = mpm__lanes_take(l, sizeof(double) * cap);
+    p->y = mpm__lanes_take(l, sizeof(double) * cap);
     float **f[] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
                    &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
-    int ok = p->x && p->y;
-    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) {
-        *f[k] = malloc(sizeof(float) * (size_t)cap);
-        ok &= *f[k] != NULL;
-    }
-    p->mat = malloc((size_t)cap);
-    ok &= p->mat != NULL;
-    p->capacity = cap;
-    p->count = 0;
-    return ok;
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) *f[k] = mpm__lanes_take(l, sizeof(float) * cap);
+    p->mat = mpm__lanes_take(l, cap);
+    w->key = mpm__lanes_take(l, sizeof(int) * cap);
+    w->perm = mpm__lanes_take(l, sizeof(int) * cap);
+    mpm__step_lanes(w, l);
+}
+
+/* Every lane of the world (see mpmLanes), after mpm__step_alloc. */
+static int alloc_lanes(mpmWorld *w) {
+    mpmLanes l = {NULL, 0, 0};
+    world_lanes(w, &l);
+    w->lanes = malloc(l.off + 4096);
+    if (!w->lanes) return 0;
+    l.base = (char *)w->lanes + (4096 - (uintptr_t)w->lanes % 4096) % 4096;
+    l.off = 0;
+    l.n = 0;
+    world_lanes(w, &l);
+    w->p.capacity = w->def.capacity;
+    w->p.count = 0;
+    return 1;
 }
 
 int mpm_world_def_check(const mpmWorldDef *def, char *why, size_t n) {
@@ -181,16 +185,12 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     for (int i = 0; i < MPM_MAX_MATERIALS; i++) mpm__material_cache(&def->materials[i], &w->cache[i]);
     size_t cells = (size_t)w->nx * (size_t)w->ny;
     w->nbands = (w->ny + MPM_BAND - 1) / MPM_BAND;
-    int ok = alloc_particles(&w->p, def->capacity);
     w->grid = calloc(cells, sizeof *w->grid);
     w->solid = calloc(cells, 1);
     w->normal = calloc(cells * 2, sizeof(float));
     w->nbx = (w->nx + MPM_BAND - 1) / MPM_BAND;
     w->block_count = calloc((size_t)w->nbands * (size_t)w->nbx + 1, sizeof(int));
-    w->key = malloc(sizeof(int) * (size_t)def->capacity);
-    w->perm = malloc(sizeof(int) * (size_t)def->capacity);
-    if (!ok || !w->grid || !w->solid || !w->normal || !w->block_count || !w->key || !w->perm ||
-        mpm__step_alloc(w) != MPM_OK) {
+    if (!w->grid || !w->solid || !w->normal || !w->block_count || mpm__step_alloc(w) != MPM_OK || !alloc_lanes(w)) {
         mpm_world_destroy(w);
         return MPM_ERR_NOMEM;
     }
@@ -208,13 +208,11 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
 
 void mpm_world_destroy(mpmWorld *w) {
     if (!w) return;
-    free_particles(&w->p);
+    free(w->lanes);
     free(w->grid);
     free(w->solid);
     free(w->normal);
     free(w->block_count);
-    free(w->key);
-    free(w->perm);
     mpm__step_free(w);
     free(w);
 }
