@@ -124,6 +124,10 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
 }
 
 void *mpm__lanes_take(mpmLanes *l, size_t bytes) {
+    if (l->off > SIZE_MAX / 2 || bytes > SIZE_MAX / 4) { /* a 32-bit size_t: sizes nothing can allocate */
+        l->off = SIZE_MAX;
+        return NULL;
+    }
     size_t at = (l->off + 4095) / 4096 * 4096 + 64 * (l->n++ % 64);
     l->off = at + bytes;
     return l->base ? l->base + at : NULL;
@@ -147,6 +151,7 @@ static void world_lanes(mpmWorld *w, mpmLanes *l) {
 static int alloc_lanes(mpmWorld *w) {
     mpmLanes l = {NULL, 0, 0};
     world_lanes(w, &l);
+    if (l.off == SIZE_MAX) return 0;
     w->lanes = malloc(l.off + 4096);
     if (!w->lanes) return 0;
     l.base = (char *)w->lanes + (4096 - (uintptr_t)w->lanes % 4096) % 4096;
