@@ -74,6 +74,28 @@ static inline void mpm__spin(int *rounds) {
 #endif
 }
 
+/* The barrier of the substep loop, on the team of one step: a generation
+ * count that the last thread to arrive bumps, and the others spin on
+ * (mpm__spin). GNU OpenMP's barrier makes a futex_wake system call at every
+ * barrier, waiters or not: 310-360 ns per barrier on this project's 2-core
+ * machine, against 120-140 ns for this one (2 threads, 200 000 barriers). A
+ * thread reads the generation before it arrives, so the last one's reset of
+ * the count happens before any thread can arrive at the next barrier. */
+typedef struct TeamBarrier {
+    unsigned arrived, gen;
+    char pad[64 - 2 * sizeof(unsigned)]; /* a line of its own */
+} TeamBarrier;
+
+static void team_barrier(TeamBarrier *b, int T) {
+    unsigned g = __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE);
+    if (__atomic_add_fetch(&b->arrived, 1u, __ATOMIC_ACQ_REL) == (unsigned)T) {
+        __atomic_store_n(&b->arrived, 0u, __ATOMIC_RELAXED);
+        __atomic_store_n(&b->gen, g + 1u, __ATOMIC_RELEASE); /* after every thread's writes before the barrier */
+    } else {
+        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds);
+    }
+}
+
 /* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
  * The grid is row-major nx*ny nodes, seen as MPM_BLOCK x MPM_BLOCK blocks. After
  * each sort the blocks that hold particles ("occupied") and their 8 neighbours
@@ -136,6 +158,7 @@ typedef struct TileMark {
 } TileMark;
 
 struct mpmStepScratch {
+    TeamBarrier bar;      /* the substep loop's barrier (first: calloc aligns it to 16 bytes, and the pad keeps it alone) */
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
     int nocc;
@@ -1409,14 +1432,14 @@ int mpm_world_step(mpmWorld *w, float dt) {
 #pragma omp atomic
                 grid_bad += bad;
             }
-#pragma omp barrier
+            team_barrier(&w->ss->bar, T);
             if (grid_bad) break;
             bad = g2p_update_team(w, &t, h, &tally);
             if (bad) {
 #pragma omp atomic
                 part_bad += bad;
             }
-#pragma omp barrier
+            team_barrier(&w->ss->bar, T);
         }
         if (me == 0) {
             taken_all = taken;
