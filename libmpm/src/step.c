@@ -544,13 +544,22 @@ static void sort_team(mpmWorld *w, float drift) {
             memset(wh + by * nbx + r[0], 0, sizeof(float) * (size_t)(r[1] - r[0]));
         }
         int out = 0;
+        const double inv_dx = (double)w->inv_dx;
+#pragma omp simd reduction(| : out)
         for (int i = lo; i < hi; i++) {
-            int cx = (int)(p->x[i] * (double)w->inv_dx), cy = (int)(p->y[i] * (double)w->inv_dx);
-            int bx = cx / MPM_BLOCK, by = cy / MPM_BLOCK, k = by * nbx + bx;
-            out |= bx < r[0] || bx >= r[1] || by < r[2] || by >= r[3];
-            w->key[i] = k;
-            h[k]++;
-            wh[k] += cost[p->mat[i]];
+            int bx = (int)(p->x[i] * inv_dx) / MPM_BLOCK, by = (int)(p->y[i] * inv_dx) / MPM_BLOCK;
+            out |= (bx < r[0]) | (bx >= r[1]) | (by < r[2]) | (by >= r[3]);
+            w->key[i] = by * nbx + bx;
+        }
+        /* Counted run by run: the particles are still nearly in key order, and
+         * a count kept in a register does not wait on its own store, as h[k]++
+         * on the same k does particle after particle. */
+        for (int i = lo, j; i < hi; i = j) {
+            const int k = w->key[i];
+            float c = 0.0f;
+            for (j = i; j < hi && w->key[j] == k; j++) c += cost[p->mat[j]];
+            h[k] += j - i;
+            wh[k] += c;
         }
         if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
 #pragma omp barrier
@@ -585,16 +594,32 @@ static void sort_team(mpmWorld *w, float drift) {
         partition(w, T);
         claims_reset(w, T);
     }
-    for (int i = lo; i < hi; i++) w->perm[h[w->key[i]]++] = i; /* perm[new] = old, stable */
+    for (int i = lo, j; i < hi; i = j) { /* perm[new] = old, stable; run by run as above */
+        const int k = w->key[i];
+        int at = h[k];
+        for (j = i; j < hi && w->key[j] == k; j++) w->perm[at++] = j;
+        h[k] = at;
+    }
 #pragma omp barrier
     float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
     const int g0 = run_particle(w, s->share[t].occ0), g1 = run_particle(w, s->share[t + 1].occ0);
-    for (int i = g0; i < g1; i++) {
-        int o = w->perm[i];
-        s->x[i] = p->x[o];
-        s->y[i] = p->y[o];
-        for (int k = 0; k < NFLOAT; k++) s->f[k][i] = src[k][o];
-        s->mat[i] = p->mat[o];
+    for (int i = g0, n; i < g1; i += n) {
+        /* mostly runs of particles that kept their order: copied as ranges */
+        const int o = w->perm[i];
+        for (n = 1; i + n < g1 && w->perm[i + n] == o + n;) n++;
+        if (n >= 8) {
+            memcpy(s->x + i, p->x + o, sizeof(double) * (size_t)n);
+            memcpy(s->y + i, p->y + o, sizeof(double) * (size_t)n);
+            for (int k = 0; k < NFLOAT; k++) memcpy(s->f[k] + i, src[k] + o, sizeof(float) * (size_t)n);
+            memcpy(s->mat + i, p->mat + o, (size_t)n);
+            continue;
+        }
+        for (int a = 0; a < n; a++) {
+            s->x[i + a] = p->x[o + a];
+            s->y[i + a] = p->y[o + a];
+            for (int k = 0; k < NFLOAT; k++) s->f[k][i + a] = src[k][o + a];
+            s->mat[i + a] = p->mat[o + a];
+        }
     }
 #pragma omp barrier
     /* swap the sorted copies in */
