@@ -11,17 +11,28 @@
 #                      ONLY=dam_break (build/accuracy/dam_break.csv, docs/accuracy/
 #                      dam_break*.png); skipped with a message if Taichi cannot be
 #                      installed
+#   make bench-pair    build $(BUILD)/pair, the paired frame-by-frame A/B of two
+#                      builds of the library (bench/pair.c; see bench/README.md)
 
 BENCH      := $(BUILD)/bench
 BENCH_ARGS ?=
 
-.PHONY: bench bench-build bench-peers
+PAIR       := $(BUILD)/pair
+
+.PHONY: bench bench-build bench-peers bench-pair
 
 $(BENCH): bench/bench.c $(LIB_A) $(INCLUDE)/mpm.h
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) -O2 -fopenmp -I$(INCLUDE) bench/bench.c $(LIB_A) -fopenmp -lm -o $@
 
 bench-build: $(BENCH)
+
+# dlopen's the libraries it compares, so it links no libmpm of its own
+$(PAIR): bench/pair.c $(INCLUDE)/mpm.h
+	@mkdir -p $(BUILD)
+	$(CC) $(WARN) -O2 -I$(INCLUDE) bench/pair.c -ldl -o $@
+
+bench-pair: $(PAIR) $(LIB_SO)
 
 bench: $(BENCH)
 	$(BENCH) -o $(BUILD)/bench.csv $(BENCH_ARGS)

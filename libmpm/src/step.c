@@ -32,11 +32,18 @@
  * fx = x/dx - 0.5 - base in [0.5, 1.5).
  */
 #if defined(__unix__) || defined(__APPLE__)
-#define _POSIX_C_SOURCE 200112L /* sched_yield */
+#define _POSIX_C_SOURCE 200112L /* sched_yield, nanosleep */
 #include <sched.h>
+#include <time.h>
 #define MPM_YIELD() sched_yield()
+#define MPM_NAP()                                \
+    do {                                         \
+        struct timespec ts_ = {0, 20000};        \
+        nanosleep(&ts_, NULL);                   \
+    } while (0)
 #else
 #define MPM_YIELD() ((void)0)
+#define MPM_NAP() ((void)0)
 #endif
 #include "internal.h"
 #include "linalg.h"
@@ -63,10 +70,16 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
 /* One round of a spin-wait: a pause, and after about a thousand rounds
  * (tens of microseconds) a yield, so that a waiter does not hold the core
  * that the thread it waits for needs (more threads than cores, a busy
- * machine, OMP_WAIT_POLICY=passive). */
-static inline void mpm__spin(int *rounds) {
+ * machine). With OMP_WAIT_POLICY=passive (nap set: waiting threads should
+ * not use the processor) a 20 us sleep instead: on 2 cores busy with 12
+ * other processes, level 12 of the game stepped in 40-49 ms per frame so,
+ * 80-88 ms with yields (each yield hands the core to another process for
+ * its whole time slice) and 67-82 ms with GNU OpenMP's own barrier. On an
+ * idle machine yielding reacts sooner: napping measured 1.4-2.5 % slower. */
+static inline void mpm__spin(int *rounds, int nap) {
     if (++*rounds > 1024) {
-        MPM_YIELD();
+        if (nap) MPM_NAP();
+        else MPM_YIELD();
         return;
     }
 #ifdef MPM_SSE
@@ -83,7 +96,8 @@ static inline void mpm__spin(int *rounds) {
  * the count happens before any thread can arrive at the next barrier. */
 typedef struct TeamBarrier {
     unsigned arrived, gen;
-    char pad[64 - 2 * sizeof(unsigned)]; /* a line of its own */
+    int nap;                                            /* mpm__spin's: OMP_WAIT_POLICY=passive */
+    char pad[64 - 2 * sizeof(unsigned) - sizeof(int)]; /* a line of its own */
 } TeamBarrier;
 
 static void team_barrier(TeamBarrier *b, int T) {
@@ -92,8 +106,19 @@ static void team_barrier(TeamBarrier *b, int T) {
         __atomic_store_n(&b->arrived, 0u, __ATOMIC_RELAXED);
         __atomic_store_n(&b->gen, g + 1u, __ATOMIC_RELEASE); /* after every thread's writes before the barrier */
     } else {
-        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds);
+        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds, b->nap);
     }
+}
+
+/* Whether OMP_WAIT_POLICY asks for passive waiting (the variable's value is
+ * case-insensitive; OpenMP offers no call that reports it). Read when a world
+ * is created. */
+static int wait_passive(void) {
+    const char *v = getenv("OMP_WAIT_POLICY"), *want = "passive";
+    if (!v) return 0;
+    for (; *want; v++, want++)
+        if ((*v | 0x20) != *want) return 0;
+    return *v == '\0';
 }
 
 /* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
@@ -215,6 +240,7 @@ int mpm__step_alloc(mpmWorld *w) {
     mpmStepScratch *s = calloc(1, sizeof *s);
     if (!s) return MPM_ERR_NOMEM;
     w->ss = s;
+    s->bar.nap = wait_passive();
     s->nkeys = w->nbands * w->nbx;
     s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
     s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -937,7 +963,7 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
             /* Wait for the tile's scatter: it was claimed before this thread
              * left the scatter (every claim was taken), and a scatter waits
              * for nothing, so this ends. */
-            for (int rounds = 0; __atomic_load_n(&s->mark[o].ep, __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds);
+            for (int rounds = 0; __atomic_load_n(&s->mark[o].ep, __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds, s->bar.nap);
             const uint8_t *tb = s->mark[o].box; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
             int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
