@@ -72,7 +72,7 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
  * that the thread it waits for needs (more threads than cores, a busy
  * machine). With OMP_WAIT_POLICY=passive (nap set: waiting threads should
  * not use the processor) a 20 us sleep instead: on 2 cores busy with 12
- * other processes, level 12 of the game stepped in 40-49 ms per frame so,
+ * other processes, level 12 of the game stepped in 36-49 ms per frame so,
  * 80-88 ms with yields (each yield hands the core to another process for
  * its whole time slice) and 67-82 ms with GNU OpenMP's own barrier. On an
  * idle machine yielding reacts sooner: napping measured 1.4-2.5 % slower. */
