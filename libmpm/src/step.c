@@ -96,17 +96,16 @@ static inline void mpm__spin(int *rounds, int nap) {
  * the count happens before any thread can arrive at the next barrier. */
 typedef struct TeamBarrier {
     unsigned arrived, gen;
-    int nap;                                            /* mpm__spin's: OMP_WAIT_POLICY=passive */
-    char pad[64 - 2 * sizeof(unsigned) - sizeof(int)]; /* a line of its own */
+    char pad[64 - 2 * sizeof(unsigned)]; /* a line of its own */
 } TeamBarrier;
 
-static void team_barrier(TeamBarrier *b, int T) {
+static void team_barrier(TeamBarrier *b, int T, int nap) {
     unsigned g = __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE);
     if (__atomic_add_fetch(&b->arrived, 1u, __ATOMIC_ACQ_REL) == (unsigned)T) {
         __atomic_store_n(&b->arrived, 0u, __ATOMIC_RELAXED);
         __atomic_store_n(&b->gen, g + 1u, __ATOMIC_RELEASE); /* after every thread's writes before the barrier */
     } else {
-        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds, b->nap);
+        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds, nap);
     }
 }
 
@@ -184,6 +183,7 @@ typedef struct TileMark {
 
 struct mpmStepScratch {
     TeamBarrier bar;      /* the substep loop's barrier (first: calloc aligns it to 16 bytes, and the pad keeps it alone) */
+    int nap;              /* OMP_WAIT_POLICY=passive: long waits sleep (mpm__spin) */
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
     int nocc;
@@ -240,7 +240,7 @@ int mpm__step_alloc(mpmWorld *w) {
     mpmStepScratch *s = calloc(1, sizeof *s);
     if (!s) return MPM_ERR_NOMEM;
     w->ss = s;
-    s->bar.nap = wait_passive();
+    s->nap = wait_passive();
     s->nkeys = w->nbands * w->nbx;
     s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
     s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -963,7 +963,7 @@ static void p2g_merge_block(const mpmWorld *w, int k, unsigned ep, float *out, s
             /* Wait for the tile's scatter: it was claimed before this thread
              * left the scatter (every claim was taken), and a scatter waits
              * for nothing, so this ends. */
-            for (int rounds = 0; __atomic_load_n(&s->mark[o].ep, __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds, s->bar.nap);
+            for (int rounds = 0; __atomic_load_n(&s->mark[o].ep, __ATOMIC_ACQUIRE) != ep;) mpm__spin(&rounds, s->nap);
             const uint8_t *tb = s->mark[o].box; /* the tile is zero outside */
             int ox = nx * MPM_BLOCK - TILE_ORIGIN, oy = ny * MPM_BLOCK - TILE_ORIGIN;
             int xa = x0 > ox + tb[0] ? x0 : ox + tb[0], xb = x1 < ox + tb[1] ? x1 : ox + tb[1];
@@ -1483,14 +1483,14 @@ int mpm_world_step(mpmWorld *w, float dt) {
 #pragma omp atomic
                 grid_bad += bad;
             }
-            team_barrier(&w->ss->bar, T);
+            team_barrier(&w->ss->bar, T, w->ss->nap);
             if (grid_bad) break;
             bad = g2p_update_team(w, &t, h, &tally);
             if (bad) {
 #pragma omp atomic
                 part_bad += bad;
             }
-            team_barrier(&w->ss->bar, T);
+            team_barrier(&w->ss->bar, T, w->ss->nap);
         }
         if (me == 0) {
             taken_all = taken;
