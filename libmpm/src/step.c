@@ -588,11 +588,10 @@ static void sort_team(mpmWorld *w, float drift) {
             wh[k] += c;
         }
         if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
-#pragma omp barrier
+        team_barrier(&s->bar, T, s->nap);
         if (!__atomic_load_n(&s->sort_outside, __ATOMIC_RELAXED)) break;
     }
-#pragma omp single
-    {
+    if (t == 0) {
         /* per block and thread, in this order: the serial stable order */
         int run = 0;
         for (int by = r[2]; by < r[3]; by++) {
@@ -620,13 +619,14 @@ static void sort_team(mpmWorld *w, float drift) {
         partition(w, T);
         claims_reset(w, T);
     }
+    team_barrier(&s->bar, T, s->nap);
     for (int i = lo, j; i < hi; i = j) { /* perm[new] = old, stable; run by run as above */
         const int k = w->key[i];
         int at = h[k];
         for (j = i; j < hi && w->key[j] == k; j++) w->perm[at++] = j;
         h[k] = at;
     }
-#pragma omp barrier
+    team_barrier(&s->bar, T, s->nap);
     float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
     const int g0 = run_particle(w, s->share[t].occ0), g1 = run_particle(w, s->share[t + 1].occ0);
     for (int i = g0, n; i < g1; i += n) {
@@ -647,10 +647,9 @@ static void sort_team(mpmWorld *w, float drift) {
             s->mat[i + a] = p->mat[o + a];
         }
     }
-#pragma omp barrier
+    team_barrier(&s->bar, T, s->nap);
     /* swap the sorted copies in */
-#pragma omp single
-    {
+    if (t == 0) {
         double *d = p->x; p->x = s->x; s->x = d;
         d = p->y; p->y = s->y; s->y = d;
         uint8_t *m = p->mat; p->mat = s->mat; s->mat = m;
@@ -664,6 +663,7 @@ static void sort_team(mpmWorld *w, float drift) {
         s->sort_outside = 0;
         w->drift = 0.0f;
     }
+    team_barrier(&s->bar, T, s->nap);
 }
 
 /* ---- batches ------------------------------------------------------------------
@@ -1466,18 +1466,18 @@ int mpm_world_step(mpmWorld *w, float dt) {
             } else if (needs_split(w, T)) {
                 /* every thread has decided before partition changes what
                  * needs_split reads (only on the rare substeps that split) */
-#pragma omp barrier
-#pragma omp single
-                {
+                team_barrier(&w->ss->bar, T, w->ss->nap);
+                if (me == 0) {
                     partition(w, T);
                     claims_reset(w, T);
                 }
+                team_barrier(&w->ss->bar, T, w->ss->nap);
             } else {
                 claims_load(w, me);
             }
             const unsigned ep = epoch0 + (unsigned)taken + 1u;
             p2g_team(w, &t, h, sort_now, moved, ep, &tally);
-            if (w->ss->nomem) break; /* set inside sort_team's single: seen by all */
+            if (w->ss->nomem) break; /* set by sort_team's thread 0 before a barrier: seen by all */
             int bad = grid_update_team(w, h, ep);
             if (bad) {
 #pragma omp atomic
