@@ -99,16 +99,6 @@ typedef struct TeamBarrier {
     char pad[64 - 2 * sizeof(unsigned)]; /* a line of its own */
 } TeamBarrier;
 
-static void team_barrier(TeamBarrier *b, int T, int nap) {
-    unsigned g = __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE);
-    if (__atomic_add_fetch(&b->arrived, 1u, __ATOMIC_ACQ_REL) == (unsigned)T) {
-        __atomic_store_n(&b->arrived, 0u, __ATOMIC_RELAXED);
-        __atomic_store_n(&b->gen, g + 1u, __ATOMIC_RELEASE); /* after every thread's writes before the barrier */
-    } else {
-        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds, nap);
-    }
-}
-
 /* Whether OMP_WAIT_POLICY asks for passive waiting (the variable's value is
  * case-insensitive; OpenMP offers no call that reports it). Read when a world
  * is created. */
@@ -182,7 +172,7 @@ typedef struct TileMark {
 } TileMark;
 
 struct mpmStepScratch {
-    TeamBarrier bar;      /* the substep loop's barrier (first: calloc aligns it to 16 bytes, and the pad keeps it alone) */
+    TeamBarrier bar;      /* the team's barrier: substep loop and sort (first: calloc aligns it to 16 bytes, and the pad keeps it alone) */
     int nap;              /* OMP_WAIT_POLICY=passive: long waits sleep (mpm__spin) */
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
@@ -216,6 +206,18 @@ struct mpmStepScratch {
     float *f[NFLOAT];
     uint8_t *mat;
 };
+
+/* The team's barrier (TeamBarrier) for a team of T threads. */
+static void team_barrier(mpmStepScratch *s, int T) {
+    TeamBarrier *b = &s->bar;
+    unsigned g = __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE);
+    if (__atomic_add_fetch(&b->arrived, 1u, __ATOMIC_ACQ_REL) == (unsigned)T) {
+        __atomic_store_n(&b->arrived, 0u, __ATOMIC_RELAXED);
+        __atomic_store_n(&b->gen, g + 1u, __ATOMIC_RELEASE); /* after every thread's writes before the barrier */
+    } else {
+        for (int rounds = 0; __atomic_load_n(&b->gen, __ATOMIC_ACQUIRE) == g;) mpm__spin(&rounds, s->nap);
+    }
+}
 
 /* Fresh tiles hold garbage: mark them as touched everywhere, so that their
  * first scatter zeroes them whole, and as holding epoch 0, which no substep
@@ -588,7 +590,7 @@ static void sort_team(mpmWorld *w, float drift) {
             wh[k] += c;
         }
         if (out) __atomic_store_n(&s->sort_outside, 1, __ATOMIC_RELAXED);
-        team_barrier(&s->bar, T, s->nap);
+        team_barrier(s, T);
         if (!__atomic_load_n(&s->sort_outside, __ATOMIC_RELAXED)) break;
     }
     if (t == 0) {
@@ -619,14 +621,14 @@ static void sort_team(mpmWorld *w, float drift) {
         partition(w, T);
         claims_reset(w, T);
     }
-    team_barrier(&s->bar, T, s->nap);
+    team_barrier(s, T);
     for (int i = lo, j; i < hi; i = j) { /* perm[new] = old, stable; run by run as above */
         const int k = w->key[i];
         int at = h[k];
         for (j = i; j < hi && w->key[j] == k; j++) w->perm[at++] = j;
         h[k] = at;
     }
-    team_barrier(&s->bar, T, s->nap);
+    team_barrier(s, T);
     float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
     const int g0 = run_particle(w, s->share[t].occ0), g1 = run_particle(w, s->share[t + 1].occ0);
     for (int i = g0, n; i < g1; i += n) {
@@ -647,7 +649,7 @@ static void sort_team(mpmWorld *w, float drift) {
             s->mat[i + a] = p->mat[o + a];
         }
     }
-    team_barrier(&s->bar, T, s->nap);
+    team_barrier(s, T);
     /* swap the sorted copies in */
     if (t == 0) {
         double *d = p->x; p->x = s->x; s->x = d;
@@ -663,7 +665,7 @@ static void sort_team(mpmWorld *w, float drift) {
         s->sort_outside = 0;
         w->drift = 0.0f;
     }
-    team_barrier(&s->bar, T, s->nap);
+    team_barrier(s, T);
 }
 
 /* ---- batches ------------------------------------------------------------------
@@ -1466,12 +1468,12 @@ int mpm_world_step(mpmWorld *w, float dt) {
             } else if (needs_split(w, T)) {
                 /* every thread has decided before partition changes what
                  * needs_split reads (only on the rare substeps that split) */
-                team_barrier(&w->ss->bar, T, w->ss->nap);
+                team_barrier(w->ss, T);
                 if (me == 0) {
                     partition(w, T);
                     claims_reset(w, T);
                 }
-                team_barrier(&w->ss->bar, T, w->ss->nap);
+                team_barrier(w->ss, T);
             } else {
                 claims_load(w, me);
             }
@@ -1483,14 +1485,14 @@ int mpm_world_step(mpmWorld *w, float dt) {
 #pragma omp atomic
                 grid_bad += bad;
             }
-            team_barrier(&w->ss->bar, T, w->ss->nap);
+            team_barrier(w->ss, T);
             if (grid_bad) break;
             bad = g2p_update_team(w, &t, h, &tally);
             if (bad) {
 #pragma omp atomic
                 part_bad += bad;
             }
-            team_barrier(&w->ss->bar, T, w->ss->nap);
+            team_barrier(w->ss, T);
         }
         if (me == 0) {
             taken_all = taken;
