@@ -190,9 +190,9 @@ struct mpmStepScratch {
     uint8_t *flag;        /* per block: bit 0 = active */
     int *sbase;           /* per particle: stencil base node, and its offsets (grid */
     float *sfx, *sfy;     /* units), from this substep's P2G, reused by its G2P */
-    float *gvx, *gvy;     /* grid velocity after the grid update, nx*ny each (valid in
-                           * active blocks): separate arrays so g2p can gather them
-                           * across a batch of particles */
+    float *gvx, *gvy;     /* grid velocity after the grid update, nx*ny (+ 4 padding)
+                           * each (valid in active blocks): separate arrays, so a
+                           * stencil row of one component is 3 consecutive floats */
     int *hist;            /* hist_threads * nkeys: per-thread histograms of the sort */
     float *whist;         /* the same, of model cost (partition) */
     int hist_threads;
@@ -264,8 +264,9 @@ int mpm__step_alloc(mpmWorld *w) {
     s->share = calloc(2, sizeof(Share));
     s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
     s->base_occ = malloc(sizeof(double) * (size_t)s->nkeys);
-    s->gvx = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
-    s->gvy = calloc((size_t)w->nx * (size_t)w->ny, sizeof(float));
+    /* 4 floats of padding: batch_columns reads one node past a stencil row */
+    s->gvx = calloc((size_t)w->nx * (size_t)w->ny + 4, sizeof(float));
+    s->gvy = calloc((size_t)w->nx * (size_t)w->ny + 4, sizeof(float));
     int ok = s->share && s->cost && s->base_occ && s->occ && s->tile_of && s->tiles && s->mark && s->active && s->flag && s->hist && s->whist && s->gvx && s->gvy;
     if (!ok) {
         mpm__step_free(w);
@@ -573,11 +574,13 @@ static void sort_team(mpmWorld *w, float drift) {
         }
         int out = 0;
         const double inv_dx = (double)w->inv_dx;
+        const double *px = p->x, *py = p->y; /* hoisted: read through p each time, they compiled to gathers */
+        int *key = w->key;
 #pragma omp simd reduction(| : out)
         for (int i = lo; i < hi; i++) {
-            int bx = (int)(p->x[i] * inv_dx) / MPM_BLOCK, by = (int)(p->y[i] * inv_dx) / MPM_BLOCK;
+            int bx = (int)(px[i] * inv_dx) / MPM_BLOCK, by = (int)(py[i] * inv_dx) / MPM_BLOCK;
             out |= (bx < r[0]) | (bx >= r[1]) | (by < r[2]) | (by >= r[3]);
-            w->key[i] = by * nbx + bx;
+            key[i] = by * nbx + bx;
         }
         /* Counted run by run: the particles are still nearly in key order, and
          * a count kept in a register does not wait on its own store, as h[k]++
@@ -753,6 +756,22 @@ MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, 
     }
 }
 
+/* 1 if every lane of the batch holds the same material. */
+MPM_INLINE int batch_one_material(const Batch *b, int n) {
+#if MPM_BATCH == 16
+    if (n == MPM_BATCH) { /* the 16 ids as two words: the byte loop took 4 % of a water substep */
+        const uint64_t one = UINT64_C(0x0101010101010101) * b->mat[0];
+        uint64_t lo, hi;
+        memcpy(&lo, b->mat, 8);
+        memcpy(&hi, b->mat + 8, 8);
+        return (lo == one) & (hi == one);
+    }
+#endif
+    int same = 1;
+    for (int l = 1; l < n; l++) same &= b->mat[l] == b->mat[0];
+    return same;
+}
+
 /* The stencils batch_stencil kept in this substep's P2G. */
 MPM_INLINE void batch_stencil_kept(const mpmWorld *w, int i0, int n, Batch *b) {
     const uint8_t *M = w->p.mat + i0;
@@ -783,23 +802,34 @@ MPM_INLINE void p2g_batch(mpmWorld *w, const MatTable *t, int i0, int n, float d
     float mass[MPM_BATCH], mvx[MPM_BATCH], mvy[MPM_BATCH], mmu[MPM_BATCH], s[MPM_BATCH];
     float tau[4][MPM_BATCH], a[4][MPM_BATCH];
     const float *vol = p->vol + i0, *J = p->j + i0, *VX = p->vx + i0, *VY = p->vy + i0;
+    /* the material constants per lane: broadcast for one material (a table
+     * lookup per lane compiles to a gather, see batch_columns) */
+    float dens[MPM_BATCH], mu[MPM_BATCH], bulk[MPM_BATCH];
+    const int same = batch_one_material(&b, n);
     int other = 0;
-#pragma omp simd reduction(+ : other)
+    if (same) {
+        const int m = b.mat[0];
+        for (int l = 0; l < n; l++) dens[l] = t->density[m], mu[l] = t->mu[m], bulk[l] = t->bulk[m];
+        other = !t->inviscid_fluid[m];
+    } else {
+        for (int l = 0; l < n; l++) {
+            const int m = b.mat[l];
+            dens[l] = t->density[m], mu[l] = t->mu[m], bulk[l] = t->bulk[m];
+            other += !t->inviscid_fluid[m];
+        }
+    }
+#pragma omp simd
     for (int l = 0; l < n; l++) {
-        int m = b.mat[l];
-        mass[l] = vol[l] * t->density[m];
+        mass[l] = vol[l] * dens[l];
         mvx[l] = mass[l] * VX[l];
         mvy[l] = mass[l] * VY[l];
-        mmu[l] = mass[l] * t->mu[m];
+        mmu[l] = mass[l] * mu[l];
         /* inviscid fluid: tau = mpm__fluid_tau (J only); other models below */
-        tau[0][l] = tau[3][l] = mpm__fluid_tau(t->bulk[m], J[l]);
+        tau[0][l] = tau[3][l] = mpm__fluid_tau(bulk[l], J[l]);
         tau[1][l] = tau[2][l] = 0.0f;
-        other += !t->inviscid_fluid[m];
         s[l] = -dt * vol[l] * 4.0f * inv_dx * inv_dx;
     }
     if (other) {
-        int same = 1;
-        for (int l = 1; l < n; l++) same &= b.mat[l] == b.mat[0];
         if (same && t->solid_model[b.mat[0]]) {
             mpm__stress_batch(w, b.mat[0], i0, n, tau); /* one material: across the batch */
         } else {
@@ -1191,6 +1221,97 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
     *cmax = c;
 }
 
+/* The separable g2p's column sums of lanes l0 .. l0+n-1 of a batch (see
+ * g2p_update_batch): S_q = sum_r wy_r v(q, r) and U_q = sum_r r wy_r v(q, r)
+ * for q = 0, 1, 2, each as (wy0 v0 + wy1 v1) + wy2 v2 and (wy1 v1 + wy2 v2)
+ * + wy2 v2, the order of the one-particle code. One lane's stencil row
+ * v(0..2, r) is three consecutive floats: with SSE/AVX it is read as one
+ * 4-lane load (the fourth node is read and discarded; gvx/gvy have padding
+ * for it), the sums run across q, and 4x4 transposes turn 4 lanes' rows into
+ * the per-q arrays the batch loop reads. Reading the stencil across the
+ * batch instead takes 18 gathers per 8 particles: on CPUs with the Gather
+ * Data Sampling microcode mitigation (Intel Skylake to Tiger Lake, 2023) a
+ * gather costs about 27 cycles (measured here, a 2-core Xeon guest), and
+ * water128 ran 1.56x slower with them (paired A/B, build/pair). */
+typedef struct Columns {
+    float sx[3][MPM_BATCH], sy[3][MPM_BATCH], ux[3][MPM_BATCH], uy[3][MPM_BATCH];
+} Columns;
+
+MPM_INLINE void batch_columns_scalar(const float *gvx, const float *gvy, int nx, const Batch *b, int l, Columns *o) {
+    const int c = b->base[l];
+    const float wy0 = b->wy[0][l], wy1 = b->wy[1][l], wy2 = b->wy[2][l];
+    for (int q = 0; q < 3; q++) {
+        const float px0 = wy0 * gvx[c + q], px1 = wy1 * gvx[c + q + nx], px2 = wy2 * gvx[c + q + 2 * nx];
+        const float py0 = wy0 * gvy[c + q], py1 = wy1 * gvy[c + q + nx], py2 = wy2 * gvy[c + q + 2 * nx];
+        o->sx[q][l] = (px0 + px1) + px2;
+        o->sy[q][l] = (py0 + py1) + py2;
+        o->ux[q][l] = (px1 + px2) + px2;
+        o->uy[q][l] = (py1 + py2) + py2;
+    }
+}
+
+MPM_INLINE void batch_columns(const float *gvx, const float *gvy, int nx, const Batch *b, int n, Columns *o) {
+    int l = 0;
+#if defined(MPM_AVX)
+    /* x in the low 4 lanes, y in the high 4: one 8-lane op does both */
+    for (; l < n; l += 4) {
+        __m256 S[4], U[4];
+        for (int j = 0; j < 4; j++) {
+            const int lj = l + j < n ? l + j : n - 1; /* lanes past n: a copy, never read */
+            const float *gx = gvx + b->base[lj], *gy = gvy + b->base[lj];
+#define ROW_(r) _mm256_mul_ps(_mm256_set1_ps(b->wy[r][lj]), \
+                              _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(gx + (r) * nx)), _mm_loadu_ps(gy + (r) * nx), 1))
+            const __m256 p0 = ROW_(0), p1 = ROW_(1), p2 = ROW_(2);
+#undef ROW_
+            S[j] = _mm256_add_ps(_mm256_add_ps(p0, p1), p2);
+            U[j] = _mm256_add_ps(_mm256_add_ps(p1, p2), p2);
+        }
+        /* in-lane 4x4 transposes: t_q holds q of lanes l .. l+3 (x | y) */
+#define TRANSPOSE_STORE_(V, OX, OY)                                                                   \
+        do {                                                                                          \
+            const __m256 a_ = _mm256_unpacklo_ps(V[0], V[1]), b_ = _mm256_unpacklo_ps(V[2], V[3]);    \
+            const __m256 c_ = _mm256_unpackhi_ps(V[0], V[1]), d_ = _mm256_unpackhi_ps(V[2], V[3]);    \
+            const __m256 t0_ = _mm256_shuffle_ps(a_, b_, 0x44), t1_ = _mm256_shuffle_ps(a_, b_, 0xEE); \
+            const __m256 t2_ = _mm256_shuffle_ps(c_, d_, 0x44);                                       \
+            _mm_storeu_ps(&OX[0][l], _mm256_castps256_ps128(t0_));                                    \
+            _mm_storeu_ps(&OX[1][l], _mm256_castps256_ps128(t1_));                                    \
+            _mm_storeu_ps(&OX[2][l], _mm256_castps256_ps128(t2_));                                    \
+            _mm_storeu_ps(&OY[0][l], _mm256_extractf128_ps(t0_, 1));                                  \
+            _mm_storeu_ps(&OY[1][l], _mm256_extractf128_ps(t1_, 1));                                  \
+            _mm_storeu_ps(&OY[2][l], _mm256_extractf128_ps(t2_, 1));                                  \
+        } while (0)
+        TRANSPOSE_STORE_(S, o->sx, o->sy);
+        TRANSPOSE_STORE_(U, o->ux, o->uy);
+#undef TRANSPOSE_STORE_
+    }
+#elif defined(MPM_SSE)
+    for (; l < n; l += 4) {
+        for (int axis = 0; axis < 2; axis++) {
+            const float *g = axis ? gvy : gvx;
+            __m128 S[4], U[4];
+            for (int j = 0; j < 4; j++) {
+                const int lj = l + j < n ? l + j : n - 1; /* lanes past n: a copy, never read */
+                const float *gr = g + b->base[lj];
+                const __m128 p0 = _mm_mul_ps(_mm_set1_ps(b->wy[0][lj]), _mm_loadu_ps(gr));
+                const __m128 p1 = _mm_mul_ps(_mm_set1_ps(b->wy[1][lj]), _mm_loadu_ps(gr + nx));
+                const __m128 p2 = _mm_mul_ps(_mm_set1_ps(b->wy[2][lj]), _mm_loadu_ps(gr + 2 * nx));
+                S[j] = _mm_add_ps(_mm_add_ps(p0, p1), p2);
+                U[j] = _mm_add_ps(_mm_add_ps(p1, p2), p2);
+            }
+            _MM_TRANSPOSE4_PS(S[0], S[1], S[2], S[3]);
+            _MM_TRANSPOSE4_PS(U[0], U[1], U[2], U[3]);
+            float(*os)[MPM_BATCH] = axis ? o->sy : o->sx, (*ou)[MPM_BATCH] = axis ? o->uy : o->ux;
+            for (int q = 0; q < 3; q++) {
+                _mm_storeu_ps(&os[q][l], S[q]);
+                _mm_storeu_ps(&ou[q][l], U[q]);
+            }
+        }
+    }
+#else
+    for (; l < n; l++) batch_columns_scalar(gvx, gvy, nx, b, l, o);
+#endif
+}
+
 /* Stages 3 and 4 for particles i0 .. i0+n-1: g2p, the J and position
  * updates and the stores across the batch, then per particle only what needs
  * it (a particle that leaves its cell: the wall test; elastic and plastic
@@ -1202,12 +1323,14 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     const int nx = w->nx;
     Batch b;
     batch_stencil_kept(w, i0, n, &b);
-    const float *gvx = w->ss->gvx, *gvy = w->ss->gvy;
+    Columns cs;
+    batch_columns(w->ss->gvx, w->ss->gvy, nx, &b, n, &cs);
     float V[2][MPM_BATCH], C[4][MPM_BATCH];
     int fix[MPM_BATCH]; /* 1: leaves its cell, 2: not a fluid (bits) */
     /* g2p: v = sum w v_i, C = 4/dx^2 sum w v_i (x_i - x_p)^T (APIC, Jiang et al.
      * 2015, eq. 10). Separably: with the column sums S_q = sum_r wy_r v(q, r)
-     * and U_q = sum_r r wy_r v(q, r), and x_i - x_p = dx ((q, r) - (fx, fy)),
+     * and U_q = sum_r r wy_r v(q, r) (batch_columns), and x_i - x_p =
+     * dx ((q, r) - (fx, fy)),
      *   v = sum_q wx_q S_q,
      *   sum w v (x_i - x_p) = dx (sum_q q wx_q S_q - fx v),
      *   sum w v (y_i - y_p) = dx (sum_q wx_q U_q - fy v),
@@ -1220,25 +1343,31 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
     /* float rounding moves a position by at most 2^-24 of its value, so by
      * less than 2^-24 of the domain's cells; gm is four times that */
     const double gm = (double)(nx > w->ny ? nx : w->ny) * (1.0 / 4194304.0);
+    const int same = batch_one_material(&b, n); /* then F and extremes across the batch */
+    /* fluid or not, per lane: broadcast for one material (a table lookup per
+     * lane compiles to a gather, see batch_columns) */
+    int fl[MPM_BATCH];
+    if (same) {
+        const int f0 = t->fluid[b.mat[0]];
+        for (int l = 0; l < n; l++) fl[l] = f0;
+    } else {
+        for (int l = 0; l < n; l++) fl[l] = t->fluid[b.mat[l]];
+    }
     int bad = 0, nfix = 0;
 #pragma omp simd reduction(+ : bad)
     for (int l = 0; l < n; l++) {
         float vx = 0.0f, vy = 0.0f, mx = 0.0f, my = 0.0f, nx_ = 0.0f, ny_ = 0.0f;
         const float fx = b.fx[l], fy = b.fy[l];
-        const float wy0 = b.wy[0][l], wy1 = b.wy[1][l], wy2 = b.wy[2][l];
 #pragma GCC unroll 3
         for (int q = 0; q < 3; q++) {
-            const int c = b.base[l] + q;
-            const float px0 = wy0 * gvx[c], px1 = wy1 * gvx[c + nx], px2 = wy2 * gvx[c + 2 * nx];
-            const float py0 = wy0 * gvy[c], py1 = wy1 * gvy[c + nx], py2 = wy2 * gvy[c + 2 * nx];
             const float wq = b.wx[q][l];
-            const float sx = wq * ((px0 + px1) + px2), sy = wq * ((py0 + py1) + py2);
+            const float sx = wq * cs.sx[q][l], sy = wq * cs.sy[q][l];
             vx += sx;
             vy += sy;
             mx += (float)q * sx;
             my += (float)q * sy;
-            nx_ += wq * ((px1 + px2) + px2);
-            ny_ += wq * ((py1 + py2) + py2);
+            nx_ += wq * cs.ux[q][l];
+            ny_ += wq * cs.uy[q][l];
         }
         float b00 = dx * (mx - fx * vx), b01 = dx * (nx_ - fy * vx);
         float b10 = dx * (my - fx * vy), b11 = dx * (ny_ - fy * vy);
@@ -1250,7 +1379,7 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
          * for C constant over the substep, J det exp(dt C) = J exp(dt tr C): it
          * never reaches 0, where the first-order J (1 + dt tr C) could for a
          * fast-collapsing droplet */
-        int fluid = t->fluid[b.mat[l]];
+        int fluid = fl[l];
         float Jo = J[l], Jn = Jo * mpm__expf(dt * (c00 + c11));
         int ok = mpm__finite(Jn) & (Jn > 0.0f);
         J[l] = fluid & ok ? Jn : Jo;
@@ -1275,8 +1404,6 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
         fix[l] |= !stay;
         nfix += fix[l] != 0;
     }
-    int same = 1; /* one material in the whole batch: F and extremes across the batch */
-    for (int l = 1; l < n; l++) same &= b.mat[l] == b.mat[0];
     if (same && !t->fluid[b.mat[0]]) {
         /* one elastic or plastic material: F and plasticity across the batch */
         int on[MPM_BATCH];
