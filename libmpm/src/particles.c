@@ -399,19 +399,34 @@ int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
 void mpm__refresh_stats(mpmWorld *w) {
     const mpmParticles *p = &w->p;
     /* In double: a finite float speed above ~1.8e19 m/s squares to Inf in float
-     * (found by fuzz/fuzz_api.c), and the stats must stay finite. */
+     * (found by fuzz/fuzz_api.c), and the stats must stay finite. The sums run
+     * in particle order (the same for any thread count), so this loop stays
+     * serial: it runs once per step, and the per-material lookups are hoisted
+     * and the extremes are selects (fmaxf/fminf are libm calls without
+     * -ffinite-math-only; NaN is skipped by both) so it costs a few cycles a
+     * particle (it took 2.6 % of a game frame before). */
+    double dens[MPM_MAX_MATERIALS];
+    int fluid[MPM_MAX_MATERIALS], snow[MPM_MAX_MATERIALS];
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
+        dens[m] = w->def.materials[m].density;
+        fluid[m] = w->def.materials[m].model == MPM_MODEL_FLUID;
+        snow[m] = w->def.materials[m].model == MPM_MODEL_SNOW;
+    }
     double ke = 0.0, mass = 0.0, vmax2 = 0.0;
     float jmin = 1.0f, jmax = 1.0f;
     if (p->count > 0) jmin = 1e30f, jmax = -1e30f;
     for (int i = 0; i < p->count; i++) {
-        double m = (double)p->vol[i] * w->def.materials[p->mat[i]].density;
+        const int mt = p->mat[i];
+        double m = (double)p->vol[i] * dens[mt];
         double v2 = (double)p->vx[i] * p->vx[i] + (double)p->vy[i] * p->vy[i];
         ke += 0.5 * m * v2;
         mass += m;
-        vmax2 = fmax(vmax2, v2);
-        float J = particle_j(w, i);
-        jmin = fminf(jmin, J);
-        jmax = fmaxf(jmax, J);
+        vmax2 = v2 > vmax2 ? v2 : vmax2;
+        /* particle_j with the model looked up once */
+        float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
+        float J = fluid[mt] ? p->j[i] : snow[mt] ? d * p->j[i] : d;
+        jmin = J < jmin ? J : jmin;
+        jmax = J > jmax ? J : jmax;
     }
     w->stats.particle_count = p->count;
     w->stats.kinetic_energy = ke;
