@@ -1221,7 +1221,7 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
     *cmax = c;
 }
 
-/* The separable g2p's column sums of lanes l0 .. l0+n-1 of a batch (see
+/* The separable g2p's column sums of lanes 0 .. n-1 of a batch (see
  * g2p_update_batch): S_q = sum_r wy_r v(q, r) and U_q = sum_r r wy_r v(q, r)
  * for q = 0, 1, 2, each as (wy0 v0 + wy1 v1) + wy2 v2 and (wy1 v1 + wy2 v2)
  * + wy2 v2, the order of the one-particle code. One lane's stencil row
@@ -1229,10 +1229,11 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
  * 4-lane load (the fourth node is read and discarded; gvx/gvy have padding
  * for it), the sums run across q, and 4x4 transposes turn 4 lanes' rows into
  * the per-q arrays the batch loop reads. Reading the stencil across the
- * batch instead takes 18 gathers per 8 particles: on CPUs with the Gather
- * Data Sampling microcode mitigation (Intel Skylake to Tiger Lake, 2023) a
- * gather costs about 27 cycles (measured here, a 2-core Xeon guest), and
- * water128 ran 1.56x slower with them (paired A/B, build/pair). */
+ * batch instead compiles to 18 gathers per 8 particles. A gather cost about
+ * 27 cycles on session 7's CPU (a Skylake-SP guest), the cost the Gather
+ * Data Sampling microcode mitigation of 2023 gives Skylake to Tiger Lake
+ * CPUs, and water128 ran 1.56x slower with them (paired A/B, build/pair;
+ * bench/README.md). */
 typedef struct Columns {
     float sx[3][MPM_BATCH], sy[3][MPM_BATCH], ux[3][MPM_BATCH], uy[3][MPM_BATCH];
 } Columns;

@@ -159,9 +159,15 @@ START_TEST(test_convert_changes_material) {
 END_TEST
 
 void add_material_tests(Suite *s) {
+    /* Two cases: `make test-asan` runs each case in a process of its own, in
+     * parallel, and the four drops of the first are most of this file's time
+     * (247 s under ASan for the five tests in one case, 2026-12-17). */
     TCase *tc = tcase_create("materials");
     tcase_set_timeout(tc, 600);
     tcase_add_test(tc, test_models_stay_finite_and_differ);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("materials_more");
+    tcase_set_timeout(tc, 600);
     tcase_add_test(tc, test_adaptive_substeps);
     tcase_add_test(tc, test_water_hard_impact_recovers);
     tcase_add_test(tc, test_snow_plastic_j_clamped);
