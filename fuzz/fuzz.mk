@@ -50,16 +50,23 @@ fuzz-build: $(FUZZ_API) $(FUZZ_LEVEL)
 # are tiny); worlds that ask for 2 still get 2.
 FUZZ_RUN = OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
 FUZZ_GREP = grep -E "^(INFO: Seed:|Done|stat::number_of_executed_units|stat::new_units_added|SUMMARY|==[0-9]+==ERROR|fuzz_[a-z]+ oracle)"
-fuzz: fuzz-build
+# The two targets build and fuzz side by side (each fuzzer is one process on
+# one core; fuzz_api's 2-thread worlds share): the same FUZZ_TIME each, half
+# the wall time of running them one after the other on 2 cores.
+FUZZ_ARGS_API   = -max_len=4096 -artifact_prefix=$(BUILD)/fuzz/artifacts/api-
+FUZZ_ARGS_LEVEL = -max_len=16384 -dict=fuzz/level.dict -artifact_prefix=$(BUILD)/fuzz/artifacts/level-
+fuzz: | deps-check
+	@$(MAKE) --no-print-directory -j2 fuzz-build
 	@rm -rf $(FUZZ_NEW) && mkdir -p $(FUZZ_NEW)/api $(FUZZ_NEW)/level $(BUILD)/fuzz/artifacts/
-	$(FUZZ_RUN) $(FUZZ_API) -max_total_time=$(FUZZ_TIME) -max_len=4096 -timeout=20 -rss_limit_mb=2048 \
-	  -artifact_prefix=$(BUILD)/fuzz/artifacts/api- -print_final_stats=1 $(FUZZ_NEW)/api fuzz/corpus/api \
-	  > $(BUILD)/fuzz/api.log 2>&1; rc=$$?; $(FUZZ_GREP) $(BUILD)/fuzz/api.log; \
-	  [ $$rc = 0 ] || { tail -n 60 $(BUILD)/fuzz/api.log; exit $$rc; }
-	$(FUZZ_RUN) $(FUZZ_LEVEL) -max_total_time=$(FUZZ_TIME) -max_len=16384 -timeout=20 -rss_limit_mb=2048 \
-	  -dict=fuzz/level.dict -artifact_prefix=$(BUILD)/fuzz/artifacts/level- -print_final_stats=1 \
-	  $(FUZZ_NEW)/level fuzz/corpus/level > $(BUILD)/fuzz/level.log 2>&1; rc=$$?; $(FUZZ_GREP) $(BUILD)/fuzz/level.log; \
-	  [ $$rc = 0 ] || { tail -n 60 $(BUILD)/fuzz/level.log; exit $$rc; }
+	@for t in api level; do \
+	  if [ $$t = api ]; then bin=$(FUZZ_API); args="$(FUZZ_ARGS_API)"; else bin=$(FUZZ_LEVEL); args="$(FUZZ_ARGS_LEVEL)"; fi; \
+	  ( $(FUZZ_RUN) $$bin -max_total_time=$(FUZZ_TIME) -timeout=20 -rss_limit_mb=2048 $$args -print_final_stats=1 \
+	      $(FUZZ_NEW)/$$t fuzz/corpus/$$t > $(BUILD)/fuzz/$$t.log 2>&1; echo $$? > $(BUILD)/fuzz/$$t.rc ) & \
+	done; wait; fail=0; \
+	for t in api level; do \
+	  rc=$$(cat $(BUILD)/fuzz/$$t.rc); echo "fuzz_$$t: exit $$rc"; $(FUZZ_GREP) $(BUILD)/fuzz/$$t.log; \
+	  [ "$$rc" = 0 ] || { tail -n 60 $(BUILD)/fuzz/$$t.log; fail=1; }; \
+	done; [ $$fail = 0 ]
 	@echo "fuzz: both targets ran $(FUZZ_TIME) s without a finding" \
 	  "(new inputs: $$(ls $(FUZZ_NEW)/api | wc -l) api, $$(ls $(FUZZ_NEW)/level | wc -l) level, in $(FUZZ_NEW)/)"
 
