@@ -348,14 +348,15 @@ int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {
     return w->p.count;
 }
 
-/* Volume ratio of particle i: det F, times Jp for snow; the tracked J for fluids. */
-static float particle_j(const mpmWorld *w, int i) {
-    const mpmParticles *p = &w->p;
-    mpmModel m = w->def.materials[p->mat[i]].model;
+/* Volume ratio of particle i of model m: det F, times Jp for snow; the tracked
+ * J for fluids. */
+static inline float model_j(const mpmParticles *p, int i, mpmModel m) {
     if (m == MPM_MODEL_FLUID) return p->j[i];
     float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
     return m == MPM_MODEL_SNOW ? d * p->j[i] : d;
 }
+
+static float particle_j(const mpmWorld *w, int i) { return model_j(&w->p, i, w->def.materials[w->p.mat[i]].model); }
 
 int mpm_particles_get_j(const mpmWorld *w, float *out, int max) {
     int st = check_out(w, out, max);
@@ -406,11 +407,10 @@ void mpm__refresh_stats(mpmWorld *w) {
      * -ffinite-math-only; NaN is skipped by both) so it costs a few cycles a
      * particle (it took 2.6 % of a game frame before). */
     double dens[MPM_MAX_MATERIALS];
-    int fluid[MPM_MAX_MATERIALS], snow[MPM_MAX_MATERIALS];
+    mpmModel model[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
         dens[m] = w->def.materials[m].density;
-        fluid[m] = w->def.materials[m].model == MPM_MODEL_FLUID;
-        snow[m] = w->def.materials[m].model == MPM_MODEL_SNOW;
+        model[m] = w->def.materials[m].model;
     }
     double ke = 0.0, mass = 0.0, vmax2 = 0.0;
     float jmin = 1.0f, jmax = 1.0f;
@@ -422,9 +422,7 @@ void mpm__refresh_stats(mpmWorld *w) {
         ke += 0.5 * m * v2;
         mass += m;
         vmax2 = v2 > vmax2 ? v2 : vmax2;
-        /* particle_j with the model looked up once */
-        float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
-        float J = fluid[mt] ? p->j[i] : snow[mt] ? d * p->j[i] : d;
+        float J = model_j(p, i, model[mt]);
         jmin = J < jmin ? J : jmin;
         jmax = J > jmax ? J : jmax;
     }
