@@ -1,12 +1,13 @@
 /* bench/pair.c - paired A/B timing of two builds of libmpm (or of one build at
  * two thread counts), frame by frame.
  *
- *   build/pair A.so B.so threadsA threadsB rounds [domain]
+ *   build/pair A.so B.so threadsA threadsB rounds [domain | mixed]
  *
  * Loads both shared libraries side by side (dlopen, RTLD_LOCAL) and steps the
  * water128 scene of bench.c (8192 water particles in [0.2, 0.6]^2, v = (0, -1)
- * m/s, cells of 1/128 m; domain cells per side, default 128) in one world of
- * each, alternating: one 1/60 s frame of A, one of B, and so on. Each round is
+ * m/s, cells of 1/128 m; domain cells per side, default 128), or with "mixed"
+ * bench.c's mixed scene (water, jelly, snow and sand blocks of 3000), in one
+ * world of each, alternating: one 1/60 s frame of A, one of B, and so on. Each round is
  * a fresh pair of worlds, 3 untimed frames, then 12 timed frames each. Prints
  * A's time over B's, as the ratio of the sums and as the median (and
  * quartiles) of the per-frame ratios.
@@ -24,6 +25,7 @@
 #include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 typedef struct Lib {
@@ -72,8 +74,44 @@ static float rng_unit(unsigned *s) {
     return (float)(*s >> 8) / 16777216.0f;
 }
 
+/* A uniformly random square block of n particles of material m (bench.c's add_block). */
+static int add_block(const Lib *l, mpmWorld *w, int m, int n, float x0, float y0, float side, float vx, float vy,
+                     unsigned s) {
+    static float xy[2 * 8192], v[2 * 8192];
+    if (n > 8192) return 0;
+    for (int i = 0; i < n; i++) {
+        xy[2 * i] = x0 + side * rng_unit(&s);
+        xy[2 * i + 1] = y0 + side * rng_unit(&s);
+        v[2 * i] = vx;
+        v[2 * i + 1] = vy;
+    }
+    return l->particles_add(w, m, n, xy, v) == n; /* returns the count added, or an error */
+}
+
+/* bench.c's mixed scene: mpm99's three blocks plus sand at the left, 128^2 cells. */
+static mpmWorld *scene_mixed(const Lib *l, int threads) {
+    mpmWorldDef d = l->world_default();
+    d.capacity = 12000;
+    d.threads = threads;
+    mpmWorld *w = NULL;
+    int st = l->world_create(&d, &w);
+    if (st != MPM_OK) {
+        fprintf(stderr, "pair: mpm_world_create: status %d\n", st);
+        return NULL;
+    }
+    if (!add_block(l, w, MPM_WATER, 3000, 0.30f, 0.05f, 0.2f, 0.0f, 0.0f, 11u) ||
+        !add_block(l, w, MPM_JELLY, 3000, 0.40f, 0.37f, 0.2f, 0.0f, 0.0f, 12u) ||
+        !add_block(l, w, MPM_SNOW, 3000, 0.50f, 0.69f, 0.2f, 0.0f, 0.0f, 13u) ||
+        !add_block(l, w, MPM_SAND, 3000, 0.05f, 0.05f, 0.2f, 0.0f, 0.0f, 14u)) {
+        l->world_destroy(w);
+        return NULL;
+    }
+    return w;
+}
+
 static mpmWorld *scene(const Lib *l, int threads, int domain) {
     enum { N = 8192 };
+    if (domain == 0) return scene_mixed(l, threads);
     mpmWorldDef d = l->world_default();
     d.grid_width = d.grid_height = domain;
     d.cell_size = 1.0f / 128.0f;
@@ -107,14 +145,15 @@ static int cmp(const void *a, const void *b) {
 
 int main(int argc, char **argv) {
     if (argc < 6) {
-        fprintf(stderr, "usage: %s A.so B.so threadsA threadsB rounds [domain]\n", argv[0]);
+        fprintf(stderr, "usage: %s A.so B.so threadsA threadsB rounds [domain | mixed]\n", argv[0]);
         return 2;
     }
     Lib a, b;
     if (!load(&a, argv[1]) || !load(&b, argv[2])) return 1;
     int ta = atoi(argv[3]), tb = atoi(argv[4]), rounds = atoi(argv[5]), domain = argc > 6 ? atoi(argv[6]) : 128;
-    if (rounds < 1 || domain < 128) {
-        fprintf(stderr, "pair: rounds must be >= 1 and domain >= 128\n");
+    if (argc > 6 && !strcmp(argv[6], "mixed")) domain = 0; /* scene() builds the mixed scene */
+    if (rounds < 1 || (domain != 0 && domain < 128)) {
+        fprintf(stderr, "pair: rounds must be >= 1 and domain >= 128 (or mixed)\n");
         return 2;
     }
     enum { WARM = 3, FRAMES = 12 };
