@@ -11,10 +11,15 @@ PY      := $(VENV)/bin/python
 # Library flags: strict C99, no -ffast-math (it removes the NaN checks the step relies on).
 # -fno-math-errno only says libmpm never reads errno: sqrtf becomes one instruction
 # (same correctly rounded result), so the per-material batch loops vectorise.
+# -fno-trapping-math only says libmpm never reads or traps on the FP exception
+# flags: a select such as `ok ? a / n : 1` may then compute a / n in every lane
+# (same results, bit for bit). Without it GCC 12 vectorises such loops only with
+# AVX-512 masks: for -march=haswell or plain x86-64 (the Python bindings) the
+# constitutive models, the F update and the G2P loop ran scalar.
 WARN    := -std=c99 -Wall -Wextra -Wpedantic
 OPT     ?= -O3
 ARCH    ?= $(shell $(CC) -march=native -E -x c /dev/null >/dev/null 2>&1 && echo -march=native)
-CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fno-math-errno -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
+CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fno-math-errno -fno-trapping-math -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
 LDLIBS_LIB := -fopenmp -lm
 
 LIB_SRC := $(wildcard libmpm/src/*.c)

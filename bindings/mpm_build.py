@@ -17,8 +17,9 @@ The sources found are copied into ``build/_libmpm/`` (keeping their
 modification times, so setuptools rebuilds when a source changes) and compiled
 from there with relative paths.
 
-Flags: ``-std=c99 -O3 -fno-math-errno -fopenmp`` (as the Makefile: sqrtf as one
-instruction, results unchanged) and ``-fopenmp -lm`` at link time, never
+Flags: ``-std=c99 -O3 -fno-math-errno -fno-trapping-math -fopenmp`` (as the
+Makefile: sqrtf as one instruction, and selects may compute both sides, so the
+batch loops vectorise without AVX-512; results unchanged) and ``-fopenmp -lm`` at link time, never
 ``-ffast-math`` (the library's NaN checks rely on IEEE semantics).  Extra
 compiler flags can be given in ``$MPM_EXTRA_CFLAGS`` (for example
 ``-march=native``).
@@ -148,7 +149,7 @@ def source_digest(libmpm_dir):
 
 
 def _compile_args():
-    args = ["-std=c99", "-O3", "-fno-math-errno", "-fopenmp"]
+    args = ["-std=c99", "-O3", "-fno-math-errno", "-fno-trapping-math", "-fopenmp"]
     extra = os.environ.get("MPM_EXTRA_CFLAGS", "").split()
     if any(a in ("-ffast-math", "-Ofast") for a in extra):
         raise RuntimeError("libmpm must not be built with -ffast-math/-Ofast (it removes the NaN checks)")

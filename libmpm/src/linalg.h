@@ -104,6 +104,18 @@ static inline float mpm__log_abs(float x) {
     return f + y + 0.693359375f * fe;
 }
 
+/* c ? a : b on the bits (c is 0 or 1), with both a and b computed. For the
+ * batch loops: `x[l] = ok ? y : x[l]` is a conditional store to GCC, which it
+ * vectorises only with masked stores (AVX, AVX-512), and `c ? f(v) : 1` keeps
+ * f inside the branch; either leaves the loop scalar in an SSE2 build (the
+ * Python bindings). This is an unconditional store of an and/andnot/or. */
+static inline float mpm__select_bits(int c, float a, float b) {
+    union { float f; int32_t i; } ua = {a}, ub = {b}, r;
+    const int32_t m = -(int32_t)c;
+    r.i = (ua.i & m) | (ub.i & ~m);
+    return r.f;
+}
+
 static inline float mpm__expf(float x) {
     float xc = mpm__minf(mpm__maxf(x, -87.3f), 88.7f);
     /* n = round(x / ln 2) without a float-to-int conversion (which keeps the

@@ -175,7 +175,7 @@ void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MP
     case MPM_MODEL_SNOW:
         for (int l = 0; l < n; l++) {
             float F[4] = {f00[l], f01[l], f10[l], f11[l]}, t[4];
-            float h = snow ? snow_hardening(xi, jp[l]) : 1.0f;
+            float h = mpm__select_bits(snow, snow_hardening(xi, jp[l]), 1.0f); /* see mpm__select_bits */
             stress_corotated(mu * h, lambda * h, F, t);
             t0[l] = t[0]; t1[l] = t[1]; t2[l] = t[2]; t3[l] = t[3];
         }
@@ -302,16 +302,16 @@ void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
         for (int l = 0; l < n; l++) {
             float F[4] = {f00[l], f01[l], f10[l], f11[l]}, j = jp[l];
             plastic_snow(lo, hi, jmin, jmax, F, &j);
-            f00[l] = on[l] ? F[0] : f00[l]; f01[l] = on[l] ? F[1] : f01[l];
-            f10[l] = on[l] ? F[2] : f10[l]; f11[l] = on[l] ? F[3] : f11[l];
-            jp[l] = on[l] ? j : jp[l];
+            f00[l] = mpm__select_bits(on[l], F[0], f00[l]); f01[l] = mpm__select_bits(on[l], F[1], f01[l]);
+            f10[l] = mpm__select_bits(on[l], F[2], f10[l]); f11[l] = mpm__select_bits(on[l], F[3], f11[l]);
+            jp[l] = mpm__select_bits(on[l], j, jp[l]);
         }
     } else if (m->model == MPM_MODEL_SAND) {
         for (int l = 0; l < n; l++) {
             float F[4] = {f00[l], f01[l], f10[l], f11[l]};
             plastic_sand(a, k, F);
-            f00[l] = on[l] ? F[0] : f00[l]; f01[l] = on[l] ? F[1] : f01[l];
-            f10[l] = on[l] ? F[2] : f10[l]; f11[l] = on[l] ? F[3] : f11[l];
+            f00[l] = mpm__select_bits(on[l], F[0], f00[l]); f01[l] = mpm__select_bits(on[l], F[1], f01[l]);
+            f10[l] = mpm__select_bits(on[l], F[2], f10[l]); f11[l] = mpm__select_bits(on[l], F[3], f11[l]);
         }
     }
 }

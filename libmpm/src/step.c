@@ -1179,8 +1179,9 @@ static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c
          * blown-up F of ~1e21 has finite entries but no representable J */
         int ok = mpm__finite(g00) & mpm__finite(g01) & mpm__finite(g10) & mpm__finite(g11) &
                  mpm__finite(g00 * g11 - g01 * g10);
-        f00[l] = ok ? g00 : f00[l]; f01[l] = ok ? g01 : f01[l];
-        f10[l] = ok ? g10 : f10[l]; f11[l] = ok ? g11 : f11[l];
+        /* selects on the bits: as conditional stores these loops vectorise only with masked stores */
+        f00[l] = mpm__select_bits(ok, g00, f00[l]); f01[l] = mpm__select_bits(ok, g01, f01[l]);
+        f10[l] = mpm__select_bits(ok, g10, f10[l]); f11[l] = mpm__select_bits(ok, g11, f11[l]);
         on[l] = ok;
         bad += !ok;
     }
@@ -1383,7 +1384,7 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
         int fluid = fl[l];
         float Jo = J[l], Jn = Jo * mpm__expf(dt * (c00 + c11));
         int ok = mpm__finite(Jn) & (Jn > 0.0f);
-        J[l] = fluid & ok ? Jn : Jo;
+        J[l] = mpm__select_bits(fluid & ok, Jn, Jo); /* not a conditional store: see update_f */
         bad += fluid & !ok;
         fix[l] = (!fluid) << 1;
     }
