@@ -36,6 +36,10 @@ lib: $(LIB_A) $(LIB_SO) $(PC)
 $(BUILD)/obj/%.o: libmpm/src/%.c libmpm/include/mpm.h $(wildcard libmpm/src/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS_LIB) -c $< -o $@
 
+# the AVX2 copies #include their baseline file (see libmpm/src/internal.h)
+$(BUILD)/obj/step_avx2.o: libmpm/src/step.c
+$(BUILD)/obj/materials_avx2.o: libmpm/src/materials.c
+
 $(BUILD)/obj:
 	mkdir -p $@
 

@@ -164,7 +164,8 @@ def build_ffi():
     # relative paths when run from bindings/ (setup.py, pip) keep objects under build/temp*/
     rel = os.path.relpath(stage, HERE) if os.path.abspath(os.getcwd()) == HERE else stage
     sources = sorted(glob.glob(os.path.join(rel, "src", "*.c")))
-    depends = sorted(glob.glob(os.path.join(rel, "src", "*.h"))) + [os.path.join(rel, "include", "mpm.h")]
+    # the .c files too: step_avx2.c and materials_avx2.c #include step.c and materials.c
+    depends = sorted(glob.glob(os.path.join(rel, "src", "*.[ch]"))) + [os.path.join(rel, "include", "mpm.h")]
     with open(os.path.join(stage, "include", "mpm.h")) as f:
         header = f.read()
 

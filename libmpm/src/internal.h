@@ -5,6 +5,24 @@
 #include "mpm.h"
 #include <stdarg.h>
 
+/* Run-time ISA dispatch. A GCC build for x86-64 without AVX2 in its baseline
+ * (the Python bindings build for plain x86-64, so that the extension runs on
+ * any x86-64 CPU) also compiles step.c and the constitutive models of
+ * materials.c for AVX2 (step_avx2.c, materials_avx2.c, under
+ * `#pragma GCC target`); mpm_world_step runs that copy when the CPU has AVX2.
+ * Both copies do the same arithmetic in the same order (no FMA contraction
+ * under -std=c99), so they give bit-identical results. In the AVX2 copy
+ * (MPM_AVX2_TU) the functions it defines carry an _avx2 suffix. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MPM_AVX2_VARIANT 1
+#endif
+#ifdef MPM_AVX2_TU
+#define mpm__world_step mpm__world_step_avx2
+#define mpm__stress mpm__stress_avx2
+#define mpm__stress_batch mpm__stress_batch_avx2
+#define mpm__plasticity_batch mpm__plasticity_batch_avx2
+#endif
+
 /* Particles are stored as structure-of-arrays so each pass streams only the
  * fields it needs (a fluid never touches F). */
 typedef struct mpmParticles {
@@ -112,6 +130,10 @@ void mpm__step_lanes(mpmWorld *w, mpmLanes *l); /* step.c's lanes */
 int mpm__step_alloc(mpmWorld *w);   /* called by mpm_world_create; MPM_OK or MPM_ERR_NOMEM */
 void mpm__step_free(mpmWorld *w);   /* called by mpm_world_destroy */
 void mpm__stage_p2g(mpmWorld *w, float dt); /* stage 1, exposed for the conservation tests */
+int mpm__world_step(mpmWorld *w, float dt);  /* mpm_world_step in the build's baseline ISA */
+#ifdef MPM_AVX2_VARIANT
+int mpm__world_step_avx2(mpmWorld *w, float dt); /* the same, compiled for AVX2 (step_avx2.c) */
+#endif
 
 /* ---- solid.c ---- */
 void mpm__update_normals(mpmWorld *w);

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#ifndef MPM_AVX2_TU /* presets, validation and wave speeds: once, in the baseline copy (see internal.h) */
 /* ---- presets ------------------------------------------------------------ */
 
 static mpmMaterialDef material_blank(mpmModel model, float density) {
@@ -125,6 +126,8 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c) {
         c->dp_k = m->cohesion * cosf(phi) / (1.41421356f * c->mu);
     }
 }
+
+#endif
 
 /* ---- stress: Kirchhoff tau = P F^T, per model ------------------------------ */
 
@@ -316,6 +319,7 @@ void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
     }
 }
 
+#ifndef MPM_AVX2_TU
 /* P-wave speed of particle i, m/s: sets the stability bound dt <= cfl dx / (|v| + c)
  * (Sun, Shinar & Schroeder 2020). Snow's hardening raises the moduli by h, so c
  * by sqrt(h).
@@ -362,3 +366,4 @@ float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     }
     return fmaxf(c, w->def.cfl * cs);
 }
+#endif

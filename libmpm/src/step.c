@@ -102,6 +102,7 @@ typedef struct TeamBarrier {
 /* Whether OMP_WAIT_POLICY asks for passive waiting (the variable's value is
  * case-insensitive; OpenMP offers no call that reports it). Read when a world
  * is created. */
+#ifndef MPM_AVX2_TU /* once, in the baseline copy (see internal.h) */
 static int wait_passive(void) {
     const char *v = getenv("OMP_WAIT_POLICY"), *want = "passive";
     if (!v) return 0;
@@ -109,6 +110,7 @@ static int wait_passive(void) {
         if ((*v | 0x20) != *want) return 0;
     return *v == '\0';
 }
+#endif
 
 /* ---- step scratch: sparse blocks, tiles, the parallel sort -------------------------
  * The grid is row-major nx*ny nodes, seen as MPM_BLOCK x MPM_BLOCK blocks. After
@@ -174,6 +176,7 @@ typedef struct TileMark {
 struct mpmStepScratch {
     TeamBarrier bar;      /* the team's barrier: substep loop and sort (first: calloc aligns it to 16 bytes, and the pad keeps it alone) */
     int nap;              /* OMP_WAIT_POLICY=passive: long waits sleep (mpm__spin) */
+    int avx2;             /* mpm_world_step runs the AVX2 copy (MPM_AVX2_VARIANT) */
     int nkeys;
     int *occ;             /* occupied blocks, ascending */
     int nocc;
@@ -230,6 +233,7 @@ static void marks_fresh(TileMark *mark, int from, int to) {
     }
 }
 
+#ifndef MPM_AVX2_TU /* once, in the baseline copy (see internal.h) */
 void mpm__step_free(mpmWorld *w) {
     mpmStepScratch *s = w->ss;
     if (!s) return;
@@ -243,6 +247,10 @@ int mpm__step_alloc(mpmWorld *w) {
     if (!s) return MPM_ERR_NOMEM;
     w->ss = s;
     s->nap = wait_passive();
+#ifdef MPM_AVX2_VARIANT
+    __builtin_cpu_init();
+    s->avx2 = __builtin_cpu_supports("avx2") && !getenv("MPM_NO_AVX2");
+#endif
     s->nkeys = w->nbands * w->nbx;
     s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
     s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
@@ -287,6 +295,7 @@ void mpm__step_lanes(mpmWorld *w, mpmLanes *l) {
     for (int k = 0; k < NFLOAT; k++) s->f[k] = mpm__lanes_take(l, sizeof(float) * cap);
     s->mat = mpm__lanes_take(l, cap);
 }
+#endif
 
 static void zero_block(mpmWorld *w, int k) {
     int bx = k % w->nbx, by = k / w->nbx;
@@ -1032,6 +1041,7 @@ static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, flo
 
 /* Stage 1 alone, for the conservation tests: the merged mass and momentum
  * land in w->grid. */
+#ifndef MPM_AVX2_TU
 void mpm__stage_p2g(mpmWorld *w, float dt) {
     MatTable t;
     mat_table(w, &t);
@@ -1058,6 +1068,7 @@ void mpm__stage_p2g(mpmWorld *w, float dt) {
     }
     w->ss->epoch++;
 }
+#endif
 
 /* ---- 2. grid update ---------------------------------------------------------------- */
 
@@ -1239,6 +1250,7 @@ typedef struct Columns {
     float sx[3][MPM_BATCH], sy[3][MPM_BATCH], ux[3][MPM_BATCH], uy[3][MPM_BATCH];
 } Columns;
 
+#if !defined(MPM_SSE) /* the build without SIMD (clang warns of an unused static function) */
 MPM_INLINE void batch_columns_scalar(const float *gvx, const float *gvy, int nx, const Batch *b, int l, Columns *o) {
     const int c = b->base[l];
     const float wy0 = b->wy[0][l], wy1 = b->wy[1][l], wy2 = b->wy[2][l];
@@ -1251,6 +1263,7 @@ MPM_INLINE void batch_columns_scalar(const float *gvx, const float *gvy, int nx,
         o->uy[q][l] = (py1 + py2) + py2;
     }
 }
+#endif
 
 MPM_INLINE void batch_columns(const float *gvx, const float *gvy, int nx, const Batch *b, int n, Columns *o) {
     int l = 0;
@@ -1513,6 +1526,7 @@ static float stable_dt(const mpmWorld *w, float vmax, float cmax) {
     return fminf(dt, w->def.max_substep);
 }
 
+#ifndef MPM_AVX2_TU
 float mpm_world_stable_substep(const mpmWorld *w) {
     if (!w) return 0.0f;
     float vmax, cmax;
@@ -1520,7 +1534,18 @@ float mpm_world_stable_substep(const mpmWorld *w) {
     return stable_dt(w, vmax, cmax);
 }
 
+/* The AVX2 copy of the step where the build has one and the CPU has AVX2
+ * (see internal.h; MPM_NO_AVX2 set in the environment when the world was
+ * created keeps the baseline copy, for the tests that compare the two). */
 int mpm_world_step(mpmWorld *w, float dt) {
+#ifdef MPM_AVX2_VARIANT
+    if (w && w->ss->avx2) return mpm__world_step_avx2(w, dt);
+#endif
+    return mpm__world_step(w, dt);
+}
+#endif
+
+int mpm__world_step(mpmWorld *w, float dt) {
     if (!w) return MPM_ERR_NULL;
     if (!mpm__finite(dt) || dt <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "dt must be finite and > 0 (got %g)", (double)dt);
     w->stats.substeps = 0;

@@ -3,7 +3,11 @@
 c_scene.c is compiled with the system C compiler twice: against build/libmpm.a
 (the library as the root Makefile builds it, -O3 -march=native) and straight
 from libmpm/src/*.c with the flags of the Python extension. Both must give the
-same bytes as the Python run, with 1 and with 2 OpenMP threads.
+same bytes as the Python run, with 1 and with 2 OpenMP threads, and the second
+also with MPM_NO_AVX2=1: a build for plain x86-64 (the extension's) carries an
+AVX2 copy of the step that it runs on a CPU with AVX2 (libmpm/src/internal.h),
+and the variable keeps the baseline copy, so on such a CPU the Python run (the
+AVX2 copy) is checked against the baseline one.
 """
 import os
 import shutil
@@ -51,7 +55,8 @@ def _compile(kind, out):
         cmd = [CC, "-std=c99", "-O2", *inc, str(SCENE_C), str(LIB_A), "-fopenmp", "-lm", "-o", str(out)]
     else:
         srcs = sorted(str(p) for p in (ROOT / "libmpm" / "src").glob("*.c"))
-        cmd = [CC, "-std=c99", "-O3", "-fopenmp", *inc, "-I", str(ROOT / "libmpm" / "src"),
+        cmd = [CC, "-std=c99", "-O3", "-fno-math-errno", "-fno-trapping-math", "-fopenmp", *inc,
+               "-I", str(ROOT / "libmpm" / "src"),
                str(SCENE_C), *srcs, "-lm", "-o", str(out)]
     subprocess.run(cmd, check=True)
     return out
@@ -62,11 +67,16 @@ def c_scene(request, tmp_path_factory):
     return _compile(request.param, tmp_path_factory.mktemp("c_scene") / "c_scene")
 
 
+@pytest.mark.parametrize("no_avx2", [False, True], ids=["default", "MPM_NO_AVX2"])
 @pytest.mark.parametrize("threads", [1, 2])
-def test_python_and_c_give_identical_bytes(c_scene, tmp_path, threads):
+def test_python_and_c_give_identical_bytes(c_scene, tmp_path, threads, no_avx2):
     out = tmp_path / "scene.bin"
+    env = dict(os.environ)
+    env.pop("MPM_NO_AVX2", None)
+    if no_avx2:
+        env["MPM_NO_AVX2"] = "1"
     res = subprocess.run([str(c_scene), str(threads), str(STEPS), str(out)],
-                         check=True, capture_output=True, text=True)
+                         check=True, capture_output=True, text=True, env=env)
     n_c, hash_c = res.stdout.split()
     with build_scene(threads) as w:
         py = w.positions().tobytes() + w.velocities().tobytes()

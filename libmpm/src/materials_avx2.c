@@ -1,0 +1,10 @@
+/* The constitutive models of materials.c (stress and plastic return mapping)
+ * compiled again for AVX2, for step_avx2.c (see MPM_AVX2_VARIANT in
+ * internal.h). GCC only; otherwise this file is empty. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#pragma GCC target("avx2")
+#define MPM_AVX2_TU 1
+#include "materials.c"
+#else
+typedef int mpm__materials_avx2_unused; /* ISO C wants a declaration in every file */
+#endif

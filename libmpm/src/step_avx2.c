@@ -1,0 +1,12 @@
+/* step.c compiled again for AVX2, for builds whose baseline lacks it (see
+ * MPM_AVX2_VARIANT in internal.h): mpm_world_step runs this copy when the CPU
+ * has AVX2. GCC only (its target pragma); otherwise this file is empty.
+ * build/pair, water128, 1 thread: an SSE2 build ran 1.56x slower than the
+ * same source built with -march=haswell (session 8, Skylake-SP host). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#pragma GCC target("avx2")
+#define MPM_AVX2_TU 1
+#include "step.c"
+#else
+typedef int mpm__step_avx2_unused; /* ISO C wants a declaration in every file */
+#endif
