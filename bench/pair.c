@@ -88,34 +88,16 @@ static int add_block(const Lib *l, mpmWorld *w, int m, int n, float x0, float y0
     return l->particles_add(w, m, n, xy, v) == n; /* returns the count added, or an error */
 }
 
-/* bench.c's mixed scene: mpm99's three blocks plus sand at the left, 128^2 cells. */
-static mpmWorld *scene_mixed(const Lib *l, int threads) {
-    mpmWorldDef d = l->world_default();
-    d.capacity = 12000;
-    d.threads = threads;
-    mpmWorld *w = NULL;
-    int st = l->world_create(&d, &w);
-    if (st != MPM_OK) {
-        fprintf(stderr, "pair: mpm_world_create: status %d\n", st);
-        return NULL;
-    }
-    if (!add_block(l, w, MPM_WATER, 3000, 0.30f, 0.05f, 0.2f, 0.0f, 0.0f, 11u) ||
-        !add_block(l, w, MPM_JELLY, 3000, 0.40f, 0.37f, 0.2f, 0.0f, 0.0f, 12u) ||
-        !add_block(l, w, MPM_SNOW, 3000, 0.50f, 0.69f, 0.2f, 0.0f, 0.0f, 13u) ||
-        !add_block(l, w, MPM_SAND, 3000, 0.05f, 0.05f, 0.2f, 0.0f, 0.0f, 14u)) {
-        l->world_destroy(w);
-        return NULL;
-    }
-    return w;
-}
-
+/* water128 (domain cells per side), or with domain 0 bench.c's mixed scene:
+ * mpm99's three blocks plus sand at the left, on the default 128^2 cells. */
 static mpmWorld *scene(const Lib *l, int threads, int domain) {
-    enum { N = 8192 };
-    if (domain == 0) return scene_mixed(l, threads);
+    const int mixed = domain == 0;
     mpmWorldDef d = l->world_default();
-    d.grid_width = d.grid_height = domain;
-    d.cell_size = 1.0f / 128.0f;
-    d.capacity = N;
+    if (!mixed) {
+        d.grid_width = d.grid_height = domain;
+        d.cell_size = 1.0f / 128.0f;
+    }
+    d.capacity = mixed ? 12000 : 8192;
     d.threads = threads;
     mpmWorld *w = NULL;
     int st = l->world_create(&d, &w);
@@ -123,15 +105,12 @@ static mpmWorld *scene(const Lib *l, int threads, int domain) {
         fprintf(stderr, "pair: mpm_world_create: status %d\n", st);
         return NULL;
     }
-    static float xy[2 * N], v[2 * N];
-    unsigned s = 0x1234567u;
-    for (int i = 0; i < N; i++) {
-        xy[2 * i] = 0.2f + 0.4f * rng_unit(&s);
-        xy[2 * i + 1] = 0.2f + 0.4f * rng_unit(&s);
-        v[2 * i] = 0.0f;
-        v[2 * i + 1] = -1.0f;
-    }
-    if (l->particles_add(w, MPM_WATER, N, xy, v) != N) { /* returns the count added, or an error */
+    int ok = mixed ? add_block(l, w, MPM_WATER, 3000, 0.30f, 0.05f, 0.2f, 0.0f, 0.0f, 11u) &&
+                         add_block(l, w, MPM_JELLY, 3000, 0.40f, 0.37f, 0.2f, 0.0f, 0.0f, 12u) &&
+                         add_block(l, w, MPM_SNOW, 3000, 0.50f, 0.69f, 0.2f, 0.0f, 0.0f, 13u) &&
+                         add_block(l, w, MPM_SAND, 3000, 0.05f, 0.05f, 0.2f, 0.0f, 0.0f, 14u)
+                   : add_block(l, w, MPM_WATER, 8192, 0.2f, 0.2f, 0.4f, 0.0f, -1.0f, 0x1234567u);
+    if (!ok) {
         l->world_destroy(w);
         return NULL;
     }
