@@ -99,10 +99,10 @@ typedef struct TeamBarrier {
     char pad[64 - 2 * sizeof(unsigned)]; /* a line of its own */
 } TeamBarrier;
 
+#ifndef MPM_AVX2_TU /* once, in the baseline copy (see internal.h) */
 /* Whether OMP_WAIT_POLICY asks for passive waiting (the variable's value is
  * case-insensitive; OpenMP offers no call that reports it). Read when a world
  * is created. */
-#ifndef MPM_AVX2_TU /* once, in the baseline copy (see internal.h) */
 static int wait_passive(void) {
     const char *v = getenv("OMP_WAIT_POLICY"), *want = "passive";
     if (!v) return 0;
@@ -1039,9 +1039,9 @@ static void p2g_team(mpmWorld *w, const MatTable *t, float dt, int sort_now, flo
     p2g_scatter(w, t, dt, ep, tally);
 }
 
+#ifndef MPM_AVX2_TU /* once, in the baseline copy */
 /* Stage 1 alone, for the conservation tests: the merged mass and momentum
  * land in w->grid. */
-#ifndef MPM_AVX2_TU
 void mpm__stage_p2g(mpmWorld *w, float dt) {
     MatTable t;
     mat_table(w, &t);
