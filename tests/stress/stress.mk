@@ -71,13 +71,15 @@ test-asan: $(ASAN_BIN)
 # OMP_NUM_THREADS=1: with more threads GNU libgomp keeps its worker threads'
 # stacks/TLS alive at exit, which memcheck lists as "possibly lost"; the library
 # itself is the same code at any thread count. --error-exitcode=1 fails on any error
-# or definite/indirect/possible leak.
+# or definite/indirect/possible leak. MPM_NO_AVX2=1: this build (no -march) also
+# carries the AVX2 copy of the step (libmpm/src/internal.h), whose intrinsics paths
+# are the native build's, which test-asan covers; memcheck runs the SSE2 paths.
 VALGRIND_BIN := $(BUILD)/valgrind_scene
 $(VALGRIND_BIN): tests/stress/valgrind/valgrind_scene.c $(LIB_SRC) $(wildcard libmpm/src/*.h) libmpm/include/mpm.h
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) -O2 -g -fopenmp -I$(INCLUDE) -Ilibmpm/src $< $(LIB_SRC) -fopenmp -lm -o $@
 
 valgrind: $(VALGRIND_BIN) | deps-check
-	OMP_NUM_THREADS=1 valgrind --tool=memcheck --error-exitcode=1 --leak-check=full \
+	OMP_NUM_THREADS=1 MPM_NO_AVX2=1 valgrind --tool=memcheck --error-exitcode=1 --leak-check=full \
 	  --errors-for-leak-kinds=definite,indirect,possible --show-leak-kinds=definite,indirect,possible \
 	  --track-origins=yes -q $(VALGRIND_BIN)
