@@ -53,16 +53,24 @@ static float drop_block(int material, float seconds, float *min_y_out) {
     return front;
 }
 
-START_TEST(test_models_stay_finite_and_differ) {
+/* A 0.2 m x 0.3 m column: water runs across the 1 m floor, sand slumps to a
+ * pile, jelly barely spreads. Two tests, so that make test-asan runs them in
+ * parallel (see add_material_tests); sand's front above JELLY_FRONT_MAX and
+ * jelly's below it keep the order jelly < sand that one test checked. */
+#define JELLY_FRONT_MAX 0.35f
+
+START_TEST(test_water_and_sand_spread) {
     float water = drop_block(MPM_WATER, 1.5f, NULL);
     float sand = drop_block(MPM_SAND, 1.5f, NULL);
+    ck_assert_msg(water > 0.7f, "water front %g", water);
+    ck_assert_msg(sand > JELLY_FRONT_MAX && sand < 0.75f && sand < water - 0.15f, "sand front %g", sand);
+}
+END_TEST
+
+START_TEST(test_jelly_and_snow_hold) {
     float jelly = drop_block(MPM_JELLY, 1.5f, NULL);
     float snow = drop_block(MPM_SNOW, 1.0f, NULL);
-    /* a 0.2 m x 0.3 m column: water runs across the 1 m floor, sand slumps
-     * to a pile, jelly barely spreads */
-    ck_assert_msg(water > 0.7f, "water front %g", water);
-    ck_assert_msg(sand > 0.25f && sand < 0.75f && sand < water - 0.15f, "sand front %g", sand);
-    ck_assert_msg(jelly < 0.35f && jelly < sand, "jelly front %g", jelly);
+    ck_assert_msg(jelly < JELLY_FRONT_MAX, "jelly front %g", jelly);
     ck_assert_msg(snow < 0.6f, "snow front %g", snow);
 }
 END_TEST
@@ -159,12 +167,19 @@ START_TEST(test_convert_changes_material) {
 END_TEST
 
 void add_material_tests(Suite *s) {
-    /* Two cases: `make test-asan` runs each case in a process of its own, in
-     * parallel, and the four drops of the first are most of this file's time
-     * (247 s under ASan for the five tests in one case, 2026-12-17). */
+    /* Three cases: `make test-asan` runs each case in a process of its own, in
+     * parallel, and the four drops are most of this file's time (247 s under
+     * ASan for the five tests in one case; 258 s for the four drops in one
+     * case, while the other cases had finished after 106 s, leaving a core
+     * idle: session 8). One thread, -O2: water 2.0 s, sand 3.6 s, jelly 1.6 s,
+     * snow 4.1 s, so the drops go two by two. */
     TCase *tc = tcase_create("materials");
     tcase_set_timeout(tc, 600);
-    tcase_add_test(tc, test_models_stay_finite_and_differ);
+    tcase_add_test(tc, test_water_and_sand_spread);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("materials_solid");
+    tcase_set_timeout(tc, 600);
+    tcase_add_test(tc, test_jelly_and_snow_hold);
     suite_add_tcase(s, tc);
     tc = tcase_create("materials_more");
     tcase_set_timeout(tc, 600);
