@@ -13,9 +13,7 @@
  * Both copies do the same arithmetic in the same order (no FMA contraction
  * under -std=c99), so they give bit-identical results. In the AVX2 copy
  * (MPM_AVX2_TU) the functions it defines carry an _avx2 suffix. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
-#define MPM_AVX2_VARIANT 1
-#endif
+#include "isa.h" /* MPM_AVX2_VARIANT */
 #ifdef MPM_AVX2_TU
 #define mpm__world_step mpm__world_step_avx2
 #define mpm__stress mpm__stress_avx2

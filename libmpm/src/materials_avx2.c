@@ -1,7 +1,8 @@
 /* The constitutive models of materials.c (stress and plastic return mapping)
  * compiled again for AVX2, for step_avx2.c (see MPM_AVX2_VARIANT in
  * internal.h). GCC only; otherwise this file is empty. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#include "isa.h"
+#ifdef MPM_AVX2_VARIANT
 #pragma GCC target("avx2")
 #define MPM_AVX2_TU 1
 #include "materials.c"

@@ -3,7 +3,8 @@
  * has AVX2. GCC only (its target pragma); otherwise this file is empty.
  * build/pair, water128, 1 thread: an SSE2 build ran 1.56x slower than the
  * same source built with -march=haswell (session 8, Skylake-SP host). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#include "isa.h"
+#ifdef MPM_AVX2_VARIANT
 #pragma GCC target("avx2")
 #define MPM_AVX2_TU 1
 #include "step.c"
