@@ -1,9 +1,10 @@
-/* libFuzzer target: random sequences of libmpm API calls (issue 7).
+/* libFuzzer target: random sequences of libmpm API calls.
  *
  * The input is a byte program: a world definition (grid, cell size, gravity,
  * capacity, CFL, substep limits, boundary, friction and material slots, each
- * picked from valid values and from NaN, Inf, huge, zero and negative ones),
- * then up to 48 operations: add, add with volume, fill rect/circle, erase,
+ * picked from valid values and from NaN, Inf, huge, zero and negative ones;
+ * or a huge but valid world, up to 8195 x 8194 cells with capacity 2^20,
+ * where 32-bit sizes overflow), then up to 48 operations: add, add with volume, fill rect/circle, erase,
  * convert, solid rect/circle/map edits, set material, set gravity, step, and
  * every query, with random arguments of the same kinds and NULL pointers.
  *
@@ -14,7 +15,13 @@
  *   - every particle is finite and inside a free cell of the domain interior;
  *   - the count never exceeds the capacity; counts agree between queries;
  *   - a step returns substeps >= 0 or an error; after MPM_ERR_UNSTABLE the
- *     state is still finite and inside.
+ *     state is still finite and inside;
+ *   - the region oracle: every count, erase and convert returns the number a
+ *     brute-force double-precision test of each particle gives (the rule in
+ *     mpm.h), every particle a fill adds lies in its region, a region that
+ *     misses the domain changes nothing, and (in small worlds) a solid edit
+ *     changes exactly the cells whose centre the brute force finds inside.
+ * Coordinates range from the domain's scale to +-FLT_MAX, log-uniformly.
  *
  * Build: make fuzz (clang, -fsanitize=fuzzer,address,undefined). */
 #include "mpm.h"
@@ -99,12 +106,49 @@ static mpmMaterialDef random_material(In *in) {
         }                                                                                           \
     } while (0)
 
-/* Scratch buffers sized for the largest world the fuzzer makes. */
-#define MAXCAP 4096
-#define MAXGRID 64
-static float fbuf[4 * MAXCAP + 8];
-static uint8_t bbuf[MAXCAP + MAXGRID * MAXGRID + 8];
+/* Scratch buffers, sized per input by the world's capacity and grid. */
+#define MAXCAP 4096  /* capacity of the small worlds */
+#define MAXGRID 64   /* side of the small worlds */
+#define HUGECAP (1 << 20)
+static float *fbuf;  /* 4 floats per particle, or a grid's cells */
+static double *dbuf; /* 2 doubles per particle */
+static uint8_t *bbuf, *mats; /* a byte per particle or cell */
 static float pts[2 * 40], vel[2 * 40];
+
+/* The region rule of mpm.h, by brute force. */
+typedef struct {
+    int circle;
+    float x0, y0, x1, y1;
+} Region;
+static int region_ok(const Region *q) {
+    if (!isfinite(q->x0) || !isfinite(q->y0) || !isfinite(q->x1) || (!q->circle && !isfinite(q->y1))) return 0;
+    return q->circle ? q->x1 > 0.0f : q->x0 < q->x1 && q->y0 < q->y1;
+}
+static int inside(const Region *q, double x, double y) {
+    if (q->circle) {
+        double dx = x - q->x0, dy = y - q->y0, r = q->x1;
+        return dx * dx + dy * dy <= r * r;
+    }
+    return x >= q->x0 && x <= q->x1 && y >= q->y0 && y <= q->y1;
+}
+/* Does the region certainly miss the box [0, W] x [0, H]? */
+static int misses(const Region *q, double W, double H) {
+    if (q->circle) {
+        double px = q->x0 < 0.0 ? 0.0 : q->x0 > W ? W : q->x0, py = q->y0 < 0.0 ? 0.0 : q->y0 > H ? H : q->y0;
+        double dx = px - q->x0, dy = py - q->y0, r = q->x1;
+        return dx * dx + dy * dy > r * r * (1.0 + 1e-9);
+    }
+    return q->x1 < 0.0 || q->x0 > W || q->y1 < 0.0 || q->y0 > H;
+}
+/* Particles of mask in the region (to < 0), or those that converting to
+ * material to would change. */
+static int brute_count(const mpmWorld *w, const Region *q, uint32_t mask, int to) {
+    int n = mpm_particles_count(w, MPM_MASK_ALL), c = 0;
+    if (mpm_particles_get_positions_f64(w, dbuf, n) != n || mpm_particles_get_materials(w, mats, n) != n) return -1;
+    for (int i = 0; i < n; i++)
+        c += ((mask >> mats[i]) & 1u) && inside(q, dbuf[2 * i], dbuf[2 * i + 1]) && mats[i] != to;
+    return c;
+}
 
 static void check_state(mpmWorld *w, const mpmWorldDef *d, int op) {
     int n = mpm_particles_count(w, MPM_MASK_ALL);
@@ -128,19 +172,50 @@ static void check_state(mpmWorld *w, const mpmWorldDef *d, int op) {
 }
 
 /* Per-op arguments: a coordinate somewhere around the domain. */
-static float coord(In *in, float size) { return fval(in, -0.1f * size, 1.1f * size); }
+static float coord(In *in, float size) {
+    if (in->n && in->p[0] >= 248) { /* +-10^(-3..38.5): from a cell to the float extremes */
+        u8(in);
+        unsigned k = u16(in);
+        float v = (float)fmin(pow(10.0, -3.0 + 41.5 * (double)(k >> 1) / 32767.0), FLT_MAX);
+        return k & 1 ? -v : v;
+    }
+    return fval(in, -0.1f * size, 1.1f * size);
+}
+static float radius(In *in, float size) {
+    if (in->n && in->p[0] >= 248) return fabsf(coord(in, size));
+    return fval(in, -0.1f * size, 0.6f * size);
+}
+
+/* After a fill of region q that returned r from n0 particles: the count
+ * grew by r, every new particle lies in q, and a region missing the domain
+ * added none. */
+static void check_fill(const mpmWorld *w, const Region *q, int r, int n0, float W, float H, int op) {
+    if (r < 0) return;
+    int n = mpm_particles_count(w, MPM_MASK_ALL);
+    ORACLE(n == n0 + r);
+    ORACLE(region_ok(q));
+    if (misses(q, W, H)) ORACLE(r == 0);
+    ORACLE(mpm_particles_get_positions_f64(w, dbuf, n) == n);
+    for (int i = n0; i < n; i++) ORACLE(inside(q, dbuf[2 * i], dbuf[2 * i + 1]));
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     In in = {data, size};
     int op = -1;
     mpmWorldDef d = mpm_world_default();
-    static const int grids[] = {8, 9, 12, 16, 24, 32, 48, 64, 0, -1, 7, 16385};
+    static const int grids[] = {8, 9, 12, 16, 24, 32, 48, 64, 0, -1, 7, 16385, 4096, 8194, 8195, 16384};
     static const float cells[] = {1.0f / 32.0f, 1.0f / 16.0f, 0.01f, 1.0f, 1e-4f, 100.0f, 1e-20f, 1e20f, 0.0f, -0.1f, NAN, INFINITY};
-    static const int caps[] = {1, 2, 16, 100, 1000, 4096, 0, -1, (1 << 28) + 1, INT_MIN};
-    d.grid_width = grids[u8(&in) % 12];
-    d.grid_height = grids[u8(&in) % 12];
+    static const int caps[] = {1, 2, 16, 100, 1000, 4096, 0, -1, (1 << 28) + 1, INT_MIN, HUGECAP, 65536};
+    d.grid_width = grids[u8(&in) % 16];
+    d.grid_height = grids[u8(&in) % 16];
     d.cell_size = cells[u8(&in) % 12];
-    d.capacity = caps[u8(&in) % 10];
+    d.capacity = caps[u8(&in) % 12];
+    /* Huge worlds stay within 8195 x 8194 cells (a 1 GiB grid, under
+     * libFuzzer's malloc limit) and capacity 2^20; small ones within
+     * MAXGRID^2 cells and MAXCAP particles. */
+    const int huge = (d.grid_width > MAXGRID && d.grid_width <= 16384) || (d.grid_height > MAXGRID && d.grid_height <= 16384);
+    if (huge && (long long)d.grid_width * d.grid_height > 8195LL * 8194) d.grid_height = 4096;
+    if (d.capacity > (huge ? HUGECAP : MAXCAP) && d.capacity <= (1 << 28)) d.capacity = huge ? HUGECAP : MAXCAP;
     d.threads = (int)(u8(&in) % 3); /* 0, 1, 2 */
     unsigned defedits = u8(&in) % 8;
     for (unsigned e = 0; e < defedits; e++) {
@@ -171,15 +246,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     ORACLE(w != NULL);
     mpmWorldDef got;
     ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
-    ORACLE(got.grid_width <= MAXGRID && got.grid_height <= MAXGRID && got.capacity <= MAXCAP);
+    ORACLE(huge || (got.grid_width <= MAXGRID && got.grid_height <= MAXGRID && got.capacity <= MAXCAP));
     float W = (float)d.grid_width * d.cell_size, H = (float)d.grid_height * d.cell_size;
     size_t cells_n = (size_t)d.grid_width * (size_t)d.grid_height;
     static uint8_t map0[MAXGRID * MAXGRID], map1[MAXGRID * MAXGRID];
+    const size_t cap = (size_t)got.capacity;
+    fbuf = malloc(sizeof(float) * (4 * cap + (huge ? 0 : cells_n) + 8));
+    dbuf = malloc(sizeof(double) * (2 * cap + 8));
+    bbuf = malloc(cap + (huge ? 0 : cells_n) + 8);
+    mats = malloc(cap + 8);
+    ORACLE(fbuf && dbuf && bbuf && mats);
 
-    for (op = 0; op < 48 && in.n > 0; op++) {
+    for (op = 0; op < (huge ? 12 : 48) && in.n > 0; op++) {
         uint64_t h0 = mpm_world_hash(w);
         int n0 = mpm_particles_count(w, MPM_MASK_ALL);
-        ORACLE(mpm_solid_get_map(w, map0, cells_n) == MPM_OK);
+        if (!huge) ORACLE(mpm_solid_get_map(w, map0, cells_n) == MPM_OK);
         int r = 0, is_step = 0, mutating = 1;
         unsigned code = u8(&in) % 20;
         switch (code) {
@@ -204,55 +285,80 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         }
         case 2: {
             int mat = ival(&in, -1, 16);
-            float x0 = coord(&in, W), y0 = coord(&in, H), x1 = coord(&in, W), y1 = coord(&in, H);
-            r = mpm_particles_fill_rect(w, mat, x0, y0, x1, y1, ival(&in, 0, 65), fval(&in, -20, 20), fval(&in, -20, 20),
-                                        u32(&in));
-            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0 + r);
+            Region q = {0, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H)};
+            r = mpm_particles_fill_rect(w, mat, q.x0, q.y0, q.x1, q.y1, ival(&in, 0, 65), fval(&in, -20, 20),
+                                        fval(&in, -20, 20), u32(&in));
+            check_fill(w, &q, r, n0, W, H, op);
             break;
         }
         case 3: {
             int mat = ival(&in, -1, 16);
-            float cx = coord(&in, W), cy = coord(&in, H), rad = fval(&in, -0.1f * W, 0.5f * W);
-            r = mpm_particles_fill_circle(w, mat, cx, cy, rad, ival(&in, 0, 65), fval(&in, -20, 20), fval(&in, -20, 20),
-                                          u32(&in));
-            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0 + r);
+            Region q = {1, coord(&in, W), coord(&in, H), radius(&in, W), 0.0f};
+            r = mpm_particles_fill_circle(w, mat, q.x0, q.y0, q.x1, ival(&in, 0, 65), fval(&in, -20, 20),
+                                          fval(&in, -20, 20), u32(&in));
+            check_fill(w, &q, r, n0, W, H, op);
             break;
         }
         case 4: {
-            float cx = coord(&in, W), cy = coord(&in, H), rad = fval(&in, -0.1f * W, 0.6f * W);
+            Region q = {1, coord(&in, W), coord(&in, H), radius(&in, W), 0.0f};
             uint32_t mask = u32(&in);
-            int before = mpm_particles_count_in_circle(w, cx, cy, rad, mask);
-            r = mpm_particles_erase_circle(w, cx, cy, rad, mask);
-            if (r >= 0) ORACLE(r == before && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            int before = mpm_particles_count_in_circle(w, q.x0, q.y0, q.x1, mask), brute = brute_count(w, &q, mask, -1);
+            r = mpm_particles_erase_circle(w, q.x0, q.y0, q.x1, mask);
+            ORACLE(region_ok(&q) == (r >= 0));
+            if (r >= 0) ORACLE(r == before && r == brute && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            if (r >= 0) ORACLE(brute_count(w, &q, mask, -1) == 0);
             break;
         }
         case 5: {
-            float x0 = coord(&in, W), y0 = coord(&in, H), x1 = coord(&in, W), y1 = coord(&in, H);
+            Region q = {0, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H)};
             uint32_t mask = u32(&in);
-            int before = mpm_particles_count_in_rect(w, x0, y0, x1, y1, mask);
-            r = mpm_particles_erase_rect(w, x0, y0, x1, y1, mask);
-            if (r >= 0) ORACLE(r == before && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            int before = mpm_particles_count_in_rect(w, q.x0, q.y0, q.x1, q.y1, mask), brute = brute_count(w, &q, mask, -1);
+            r = mpm_particles_erase_rect(w, q.x0, q.y0, q.x1, q.y1, mask);
+            ORACLE(region_ok(&q) == (r >= 0));
+            if (r >= 0) ORACLE(r == before && r == brute && mpm_particles_count(w, MPM_MASK_ALL) == n0 - r);
+            if (r >= 0) ORACLE(brute_count(w, &q, mask, -1) == 0);
             break;
         }
         case 6:
-            r = mpm_particles_convert_circle(w, coord(&in, W), coord(&in, H), fval(&in, -0.1f * W, 0.6f * W), u32(&in),
-                                             ival(&in, -1, 16));
-            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
+        case 7: {
+            Region q = {code == 6, coord(&in, W), coord(&in, H), 0.0f, 0.0f};
+            if (q.circle) q.x1 = radius(&in, W);
+            else q.x1 = coord(&in, W), q.y1 = coord(&in, H);
+            uint32_t mask = u32(&in);
+            int to = ival(&in, -1, 16), brute = brute_count(w, &q, mask, to);
+            r = q.circle ? mpm_particles_convert_circle(w, q.x0, q.y0, q.x1, mask, to)
+                         : mpm_particles_convert_rect(w, q.x0, q.y0, q.x1, q.y1, mask, to);
+            if (r >= 0) ORACLE(r == brute && mpm_particles_count(w, MPM_MASK_ALL) == n0);
             break;
-        case 7:
-            r = mpm_particles_convert_rect(w, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H), u32(&in),
-                                           ival(&in, -1, 16));
-            if (r >= 0) ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
-            break;
+        }
         case 8:
-            r = mpm_solid_set_rect(w, coord(&in, W), coord(&in, H), coord(&in, W), coord(&in, H), ival(&in, -1, 32),
-                                   u32(&in));
+        case 9: {
+            Region q = {code == 9, coord(&in, W), coord(&in, H), 0.0f, 0.0f};
+            if (q.circle) q.x1 = radius(&in, W);
+            else q.x1 = coord(&in, W), q.y1 = coord(&in, H);
+            int tag = ival(&in, -1, 32);
+            uint32_t where = u32(&in);
+            r = q.circle ? mpm_solid_set_circle(w, q.x0, q.y0, q.x1, tag, where)
+                         : mpm_solid_set_rect(w, q.x0, q.y0, q.x1, q.y1, tag, where);
+            if (r >= 0 && misses(&q, W, H)) ORACLE(r == 0);
+            if (r >= 0 && !huge) { /* every cell against the brute force (centres in double) */
+                ORACLE(mpm_solid_get_map(w, map1, cells_n) == MPM_OK);
+                int want = 0;
+                for (int y = 0; y < d.grid_height; y++)
+                    for (int x = 0; x < d.grid_width; x++) {
+                        size_t c = (size_t)y * (size_t)d.grid_width + (size_t)x;
+                        int border = x == 0 || y == 0 || x == d.grid_width - 1 || y == d.grid_height - 1;
+                        int ch = !border && map0[c] != tag && ((where >> map0[c]) & 1u) &&
+                                 inside(&q, ((double)x + 0.5) * (double)got.cell_size, ((double)y + 0.5) * (double)got.cell_size);
+                        want += ch;
+                        ORACLE(map1[c] == (ch ? tag : map0[c]));
+                    }
+                ORACLE(r == want);
+            }
             break;
-        case 9:
-            r = mpm_solid_set_circle(w, coord(&in, W), coord(&in, H), fval(&in, -0.1f * W, 0.6f * W), ival(&in, -1, 32),
-                                     u32(&in));
-            break;
-        case 10: { /* whole map: random tags, sometimes an invalid one, sometimes a wrong size */
+        }
+        case 10: { /* whole map (small worlds): random tags, sometimes an invalid one, sometimes a wrong size */
+            if (huge) break;
             unsigned pat = u8(&in), bad = u8(&in);
             for (size_t c = 0; c < cells_n; c++) map1[c] = (uint8_t)(((c * 2654435761u) >> (pat % 24)) % 3 == 0 ? (pat % 5) : 0);
             if (bad < 16) map1[(bad * 37u) % cells_n] = (uint8_t)(31 + bad % 3);
@@ -276,6 +382,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             is_step = 1;
             static const float dts[] = {1.0f / 60.0f, 1e-3f, 1e-5f, 0.1f, 0.0f, -1.0f, NAN, INFINITY, 1e30f, 1e-40f};
             float dt = dts[u8(&in) % 10];
+            if (huge && n0 > 20000) break; /* keep each input fast */
             r = mpm_world_step(w, dt);
             if (r >= 0) ORACLE(r <= got.max_substeps);
             if (!(dt > 0.0f) || !isfinite(dt)) ORACLE(r == MPM_ERR_INVALID);
@@ -293,14 +400,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             case 2: r = mpm_particles_get_materials(w, bbuf, max); break;
             case 3: r = mpm_particles_get_j(w, fbuf, max); break;
             case 4: r = mpm_particles_get_deformation(w, fbuf, max / 2); break;
-            case 5: r = mpm_grid_mass(w, mask, fbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
-            case 6: r = mpm_solid_get_map(w, bbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
+            case 5: r = huge ? 0 : mpm_grid_mass(w, mask, fbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
+            case 6: r = huge ? 0 : mpm_solid_get_map(w, bbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
             case 7: r = mpm_solid_get(w, coord(&in, W), coord(&in, H)); break;
             case 8: {
                 int a = mpm_particles_count(w, mask);
                 int b = mpm_particles_count_in_rect(w, -1.0f, -1.0f, W + 1.0f, H + 1.0f, mask);
                 ORACLE(b < 0 || a == b);
-                r = mpm_particles_count_in_circle(w, coord(&in, W), coord(&in, H), fval(&in, 0, W), mask);
+                Region q = {u8(&in) & 1, coord(&in, W), coord(&in, H), 0.0f, 0.0f};
+                if (q.circle) q.x1 = radius(&in, W);
+                else q.x1 = coord(&in, W), q.y1 = coord(&in, H);
+                r = q.circle ? mpm_particles_count_in_circle(w, q.x0, q.y0, q.x1, mask)
+                             : mpm_particles_count_in_rect(w, q.x0, q.y0, q.x1, q.y1, mask);
+                ORACLE(region_ok(&q) == (r >= 0));
+                if (r >= 0) ORACLE(r == brute_count(w, &q, mask, -1));
+                if (r >= 0 && misses(&q, W, H)) ORACLE(r == 0);
                 break;
             }
             default: {
@@ -309,7 +423,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                 r = MPM_OK;
             }
             }
-            if (r >= 0 && q == 5) {
+            if (r >= 0 && q == 5 && !huge) {
                 for (size_t c = 0; c < cells_n; c++) ORACLE(isfinite(fbuf[c]) && fbuf[c] >= 0.0f);
             }
             break;
@@ -319,7 +433,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (r < 0 && !(is_step && r == MPM_ERR_UNSTABLE)) {
             ORACLE(mpm_world_hash(w) == h0);
             ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
-            ORACLE(mpm_solid_get_map(w, map1, cells_n) == MPM_OK && memcmp(map0, map1, cells_n) == 0);
+            if (!huge) ORACLE(mpm_solid_get_map(w, map1, cells_n) == MPM_OK && memcmp(map0, map1, cells_n) == 0);
             ORACLE(mpm_world_last_error(w)[0] != '\0' || r == MPM_ERR_NULL);
         }
         if (!mutating) ORACLE(mpm_world_hash(w) == h0);
@@ -331,5 +445,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     ORACLE(mpm_world_get_stats(NULL, NULL) == MPM_ERR_NULL);
     mpm_world_destroy(w);
     mpm_world_destroy(NULL);
+    free(fbuf); free(dbuf); free(bbuf); free(mats);
     return 0;
 }

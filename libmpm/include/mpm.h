@@ -13,6 +13,13 @@
  *   - no global mutable state: worlds are independent and may be used from
  *     different threads at once (one thread per world at a time).
  *
+ * Regions: the rectangle and disk arguments of the fill, erase, convert, count
+ * and solid calls must be finite, with x0 < x1 and y0 < y1, or r > 0. A point
+ * (x, y) lies in the rectangle if x0 <= x <= x1 and y0 <= y <= y1, and in the
+ * disk if (x - cx)^2 + (y - cy)^2 <= r^2, both evaluated in double precision
+ * on the double positions the library keeps (mpm_particles_get_positions_f64):
+ * exact for any finite region, so one far outside the domain holds nothing.
+ *
  * The algorithm is MLS-MPM (Hu et al. 2018) with quadratic B-splines; see
  * libmpm/src/step.c for the four stages of a substep.
  */
@@ -75,7 +82,8 @@ typedef enum mpmBoundary {
     MPM_BOUNDARY_SEPARATE = 2 /**< remove only velocity into the wall; Coulomb friction on the rest */
 } mpmBoundary;
 
-/** Parameters of one material. Fields a model does not use are ignored. */
+/** Parameters of one material. Fields a model does not use are ignored (an MPM_MODEL_NONE slot
+ *  uses none: any values, NaN included, are accepted there). */
 typedef struct mpmMaterialDef {
     mpmModel model;        /**< constitutive model */
     float density;         /**< rest density, kg/m^2 (2D) */
@@ -137,7 +145,7 @@ typedef struct mpmStats {
     long long total_substeps; /**< substeps taken since creation */
     double time;           /**< simulated time since creation, s */
     float last_substep;    /**< size of the last substep, s */
-    float max_speed;       /**< largest particle speed, m/s */
+    float max_speed;       /**< largest particle speed, m/s (saturates at FLT_MAX, never +Inf) */
     double kinetic_energy; /**< sum of m v^2 / 2 over particles (translational), J per metre of depth */
     double total_mass;     /**< sum of particle masses, kg per metre of depth */
     float min_j;           /**< smallest volume ratio J = det F (or the fluid J) */
@@ -172,14 +180,15 @@ MPM_API int mpm_world_set_gravity(mpmWorld *world, float gx, float gy);
 MPM_API int mpm_world_step(mpmWorld *world, float dt);
 /** Size of the next substep the stability bound allows, s. */
 MPM_API float mpm_world_stable_substep(const mpmWorld *world);
-/** Copy the world statistics into *out. */
+/** Copy the world statistics into *out. A step refused before it starts leaves them unchanged. */
 MPM_API int mpm_world_get_stats(const mpmWorld *world, mpmStats *out);
 /** 64-bit FNV-1a hash of the particle state (positions, velocities, C, F, J, materials), for replays. */
 MPM_API uint64_t mpm_world_hash(const mpmWorld *world);
 
 /** Add count particles of one material at xy (count*2 floats, metres), with velocities vxy
  *  (count*2 floats, m/s) or at rest if vxy is NULL. Each particle gets the volume of
- *  one cell / 4 (4 particles per cell is the rest density). All or nothing: returns
+ *  one cell / 4 (4 particles per cell is the rest density). A velocity must be finite with
+ *  a speed |v| <= FLT_MAX (so that stats.max_speed is finite). All or nothing: returns
  *  count or an error. */
 MPM_API int mpm_particles_add(mpmWorld *world, int material, int count, const float *xy, const float *vxy);
 /** Like mpm_particles_add with an explicit per-particle volume, m^2 (> 0). */
@@ -187,7 +196,8 @@ MPM_API int mpm_particles_add_with_volume(mpmWorld *world, int material, int cou
                                           const float *vxy, float volume);
 /** Fill the rectangle [x0,x1] x [y0,y1] (metres) with particles, per_cell per cell (1..64),
  *  jittered within sub-cells by the world seed and the call's seed, at velocity (vx, vy).
- *  Points in solid cells are skipped. Returns the number added or an error. */
+ *  Points in solid cells are skipped. Returns the number added, or MPM_ERR_CAPACITY (adding
+ *  nothing) if they would not all fit. */
 MPM_API int mpm_particles_fill_rect(mpmWorld *world, int material, float x0, float y0, float x1, float y1,
                                     int per_cell, float vx, float vy, uint32_t seed);
 /** Fill the disk of centre (cx, cy) and radius r (metres) like mpm_particles_fill_rect. */
@@ -219,6 +229,9 @@ MPM_API int mpm_particles_count_in_circle(const mpmWorld *world, float cx, float
 /** Copy positions (2 floats each, metres) of all particles into out (room for max particles).
  *  Returns the particle count, or MPM_ERR_CAPACITY if max is too small. */
 MPM_API int mpm_particles_get_positions(const mpmWorld *world, float *out, int max);
+/** Copy positions (2 doubles each, metres: the precision the library keeps and tests regions in)
+ *  like mpm_particles_get_positions. */
+MPM_API int mpm_particles_get_positions_f64(const mpmWorld *world, double *out, int max);
 /** Copy velocities (2 floats each, m/s) like mpm_particles_get_positions. */
 MPM_API int mpm_particles_get_velocities(const mpmWorld *world, float *out, int max);
 /** Copy material ids (one byte each) like mpm_particles_get_positions. */

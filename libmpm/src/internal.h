@@ -4,6 +4,8 @@
 
 #include "mpm.h"
 #include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
 
 /* Run-time ISA dispatch. A GCC build for x86-64 without AVX2 in its baseline
  * (the Python bindings build for plain x86-64, so that the extension runs on
@@ -80,6 +82,17 @@ struct mpmWorld {
     char error[256];
 };
 
+/* ---- sizes ---- */
+/* n * size bytes, saturating at PTRDIFF_MAX (the largest object C allows): a
+ * request that would overflow then fails in malloc (MPM_ERR_NOMEM) instead of
+ * allocating a wrapped, too-small block. Every allocation sized by a product
+ * goes through it (calloc checks its own product). docs/RELIABILITY.md lists
+ * each size and its bound. */
+#define MPM_SIZE_LIMIT ((size_t)PTRDIFF_MAX)
+static inline size_t mpm__bytes(size_t n, size_t size) {
+    return size != 0 && n > MPM_SIZE_LIMIT / size ? MPM_SIZE_LIMIT : n * size;
+}
+
 /* ---- error reporting ---- */
 int mpm__fail(mpmWorld *w, int status, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -135,6 +148,7 @@ int mpm__world_step_avx2(mpmWorld *w, float dt); /* the same, compiled for AVX2 
 
 /* ---- solid.c ---- */
 void mpm__update_normals(mpmWorld *w);
+void mpm__init_normals(mpmWorld *w); /* a new world: the border ring only */
 /* Is the cell holding (x, y) metres solid? Outside the domain (or NaN/Inf)
  * counts as solid. Inline: the particle update asks it for every particle that
  * leaves its cell. */
@@ -147,18 +161,27 @@ static inline int mpm__cell_solid(const mpmWorld *w, double x, double y) {
     return w->solid[(size_t)cy * w->nx + cx] != 0;
 }
 
-/* Region predicate shared by erase, convert, count and solid edits. */
+/* ---- region.c: the regions of erase, convert, count, fill and solid edits ---- */
 typedef struct mpmShape {
     int circle;
     float x0, y0, x1, y1; /* rectangle, or centre (x0, y0) and radius x1 */
 } mpmShape;
+/* MPM_OK, or MPM_ERR_INVALID (with the message) for a non-finite or empty region. */
 int mpm__shape_check(mpmWorld *w, const mpmShape *s);
-static inline int mpm__shape_contains(const mpmShape *s, float x, float y) {
+/* Rows r[0]..r[1] (inclusive, inside the border ring) holding every cell that
+ * a point of the region may lie in; empty if r[0] > r[1]. */
+void mpm__shape_rows(const mpmWorld *w, const mpmShape *s, int r[2]);
+/* The same for the cells of row cy: columns r[0]..r[1], a superset of those
+ * with a point of the region. */
+void mpm__shape_span(const mpmWorld *w, const mpmShape *s, int cy, int r[2]);
+/* Is the point (x, y) metres in the region? Decided in double, exact for any
+ * finite region (see region.c). */
+static inline int mpm__shape_contains(const mpmShape *s, double x, double y) {
     if (s->circle) {
-        float dx = x - s->x0, dy = y - s->y0;
-        return dx * dx + dy * dy <= s->x1 * s->x1;
+        double dx = x - (double)s->x0, dy = y - (double)s->y0, r = (double)s->x1;
+        return dx * dx + dy * dy <= r * r;
     }
-    return x >= s->x0 && x <= s->x1 && y >= s->y0 && y <= s->y1;
+    return x >= (double)s->x0 && x <= (double)s->x1 && y >= (double)s->y0 && y <= (double)s->y1;
 }
 
 /* ---- shared small maths ---- */

@@ -1,6 +1,7 @@
 /* Particle store: adding (bulk and fills), erasing, converting and queries. */
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,13 +24,11 @@ static int point_free(const mpmWorld *w, double x, double y) {
     return !mpm__cell_solid(w, x, y) && !mpm__cell_solid(w, (float)x, (float)y);
 }
 
-int mpm__shape_check(mpmWorld *w, const mpmShape *s) {
-    if (!mpm__finite(s->x0) || !mpm__finite(s->y0) || !mpm__finite(s->x1) || (!s->circle && !mpm__finite(s->y1)))
-        return mpm__fail(w, MPM_ERR_INVALID, "region coordinates must be finite");
-    if (s->circle && !(s->x1 > 0.0f)) return mpm__fail(w, MPM_ERR_INVALID, "radius must be > 0 (got %g)", (double)s->x1);
-    if (!s->circle && !(s->x1 > s->x0 && s->y1 > s->y0))
-        return mpm__fail(w, MPM_ERR_INVALID, "rectangle needs x0 < x1 and y0 < y1");
-    return MPM_OK;
+/* A velocity the stats can describe: finite, with a speed |v| (in double) that
+ * is a finite float. Faster particles would make stats.max_speed +Inf. */
+static int velocity_ok(float vx, float vy) {
+    if (!mpm__finite(vx) || !mpm__finite(vy)) return 0;
+    return (double)vx * vx + (double)vy * vy <= (double)FLT_MAX * (double)FLT_MAX;
 }
 
 /* ---- adding ------------------------------------------------------------------ */
@@ -72,8 +71,9 @@ int mpm_particles_add_with_volume(mpmWorld *w, int material, int count, const fl
         if (!point_free(w, x, y))
             return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "position %d (%g, %g) is outside the domain interior or in a solid cell",
                              k, (double)x, (double)y);
-        if (vxy && (!mpm__finite(vxy[2 * k]) || !mpm__finite(vxy[2 * k + 1])))
-            return mpm__fail(w, MPM_ERR_INVALID, "velocity %d is not finite", k);
+        if (vxy && !velocity_ok(vxy[2 * k], vxy[2 * k + 1]))
+            return mpm__fail(w, MPM_ERR_INVALID, "velocity %d (%g, %g) is not finite or its speed exceeds FLT_MAX m/s", k,
+                             (double)vxy[2 * k], (double)vxy[2 * k + 1]);
     }
     int base = w->p.count;
     for (int k = 0; k < count; k++)
@@ -100,42 +100,29 @@ static uint64_t mix(uint64_t z) {
 }
 static float unit(uint64_t h) { return (float)(h >> 40) * (1.0f / 16777216.0f); }
 
-/* floor(v) clamped to [lo, hi] without converting an out-of-range float to int
- * (undefined behaviour for huge or infinite v: a region far outside the domain). */
-static int cell_clamp(float v, int lo, int hi) {
-    float f = floorf(v);
-    if (!(f >= (float)lo)) return lo;
-    if (f >= (float)hi) return hi;
-    return (int)f;
-}
-
-/* Generate the fill samples of shape s; with out == NULL only count them. */
-static int fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint32_t seed, float *out) {
-    float bx0, by0, bx1, by1;
-    if (s->circle) {
-        bx0 = s->x0 - s->x1; bx1 = s->x0 + s->x1;
-        by0 = s->y0 - s->x1; by1 = s->y0 + s->x1;
-    } else {
-        bx0 = s->x0; bx1 = s->x1; by0 = s->y0; by1 = s->y1;
-    }
-    int cx0 = cell_clamp(bx0 * w->inv_dx, 1, w->nx - 1), cx1 = cell_clamp(bx1 * w->inv_dx, 0, w->nx - 2);
-    int cy0 = cell_clamp(by0 * w->inv_dx, 1, w->ny - 1), cy1 = cell_clamp(by1 * w->inv_dx, 0, w->ny - 2);
+/* Generate the fill samples of shape s; with out == NULL only count them.
+ * Counts in 64 bits and stops at limit + 1 once the count passes limit: a fill of the
+ * largest grid (2^28 cells) at 64 per cell needs 2^34 samples, beyond int. */
+static long long fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint32_t seed, float *out,
+                              long long limit) {
+    int rows[2], r[2];
+    mpm__shape_rows(w, s, rows);
     /* Stratified: the cell is cut into sx x sy sub-cells and per_cell of them
      * (chosen by the hash when sx*sy > per_cell) get one jittered sample each. */
     int sx = (int)ceilf(sqrtf((float)per_cell));
     int sy = (per_cell + sx - 1) / sx;
-    int n = 0;
+    long long n = 0;
     uint64_t key = ((uint64_t)w->def.seed << 32) ^ seed;
-    for (int cy = cy0; cy <= cy1; cy++)
-        for (int cx = cx0; cx <= cx1; cx++) {
+    for (int cy = rows[0]; cy <= rows[1]; cy++)
+        for (int cx = (mpm__shape_span(w, s, cy, r), r[0]); cx <= r[1]; cx++) {
             if (w->solid[(size_t)cy * w->nx + cx]) continue;
             uint64_t ch = mix(key ^ mix(((uint64_t)(uint32_t)cy << 32) | (uint32_t)cx));
             /* Pick per_cell distinct sub-cells: a partial Fisher-Yates shuffle. */
             int ns = sx * sy, idx[64];
             for (int k = 0; k < ns; k++) idx[k] = k;
             for (int t = 0; t < per_cell && ns > per_cell; t++) {
-                int r = t + (int)(mix(ch + 1000u + (uint64_t)t) % (uint64_t)(ns - t));
-                int tmp = idx[t]; idx[t] = idx[r]; idx[r] = tmp;
+                int q = t + (int)(mix(ch + 1000u + (uint64_t)t) % (uint64_t)(ns - t));
+                int tmp = idx[t]; idx[t] = idx[q]; idx[q] = tmp;
             }
             for (int t = 0; t < per_cell; t++) {
                 int k = idx[t];
@@ -143,6 +130,7 @@ static int fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell, uint
                 float x = ((float)cx + ((float)(k % sx) + unit(h)) / (float)sx) * w->dx;
                 float y = ((float)cy + ((float)(k / sx) + unit(mix(h))) / (float)sy) * w->dx;
                 if (!mpm__shape_contains(s, x, y) || !point_free(w, x, y)) continue;
+                if (n == limit) return limit + 1; /* out never takes more than limit samples */
                 if (out) { out[2 * n] = x; out[2 * n + 1] = y; }
                 n++;
             }
@@ -156,15 +144,18 @@ static int fill(mpmWorld *w, int material, const mpmShape *s, int per_cell, floa
     if (st != MPM_OK) return st;
     if ((st = mpm__shape_check(w, s)) != MPM_OK) return st;
     if (per_cell < 1 || per_cell > 64) return mpm__fail(w, MPM_ERR_INVALID, "per_cell must be in 1..64 (got %d)", per_cell);
-    if (!mpm__finite(vx) || !mpm__finite(vy)) return mpm__fail(w, MPM_ERR_INVALID, "velocity must be finite");
-    int n = fill_samples(w, s, per_cell, seed, NULL);
-    if (n > w->p.capacity - w->p.count)
-        return mpm__fail(w, MPM_ERR_CAPACITY, "fill needs %d particles but only %d of the capacity %d are free", n,
-                         w->p.capacity - w->p.count, w->p.capacity);
+    if (!velocity_ok(vx, vy))
+        return mpm__fail(w, MPM_ERR_INVALID, "velocity must be finite with a speed up to FLT_MAX m/s");
+    const int room = w->p.capacity - w->p.count;
+    const long long need = fill_samples(w, s, per_cell, seed, NULL, room);
+    if (need > room)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "fill needs more than the %d particles free of the capacity %d", room,
+                         w->p.capacity);
+    const int n = (int)need;
     if (n == 0) { mpm__ok(w); return 0; }
-    float *xy = malloc(sizeof(float) * 2 * (size_t)n);
+    float *xy = malloc(mpm__bytes((size_t)n, 2 * sizeof(float)));
     if (!xy) return mpm__fail(w, MPM_ERR_NOMEM, "out of memory for %d fill samples", n);
-    fill_samples(w, s, per_cell, seed, xy);
+    fill_samples(w, s, per_cell, seed, xy, n);
     float vol = w->dx * w->dx / (float)per_cell;
     int base = w->p.count;
     for (int k = 0; k < n; k++) mpm__particle_init_state(w, base + k, material, xy[2 * k], xy[2 * k + 1], vx, vy, vol);
@@ -337,6 +328,16 @@ int mpm_particles_get_positions(const mpmWorld *w, float *out, int max) {
     return w->p.count;
 }
 
+int mpm_particles_get_positions_f64(const mpmWorld *w, double *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    for (int i = 0; i < w->p.count; i++) {
+        out[2 * i] = w->p.x[i];
+        out[2 * i + 1] = w->p.y[i];
+    }
+    return w->p.count;
+}
+
 int mpm_particles_get_velocities(const mpmWorld *w, float *out, int max) {
     return w ? get_pair(w, w->p.vx, w->p.vy, out, max) : MPM_ERR_NULL;
 }
@@ -429,7 +430,10 @@ void mpm__refresh_stats(mpmWorld *w) {
     w->stats.particle_count = p->count;
     w->stats.kinetic_energy = ke;
     w->stats.total_mass = mass;
-    w->stats.max_speed = (float)sqrt(vmax2);
+    /* Speeds enter at most FLT_MAX (velocity_ok), but two finite grid
+     * velocity components can make a faster one: saturate, never +Inf. */
+    const double vmax = sqrt(vmax2);
+    w->stats.max_speed = vmax < (double)FLT_MAX ? (float)vmax : FLT_MAX;
     w->stats.min_j = jmin;
     w->stats.max_j = jmax;
 }

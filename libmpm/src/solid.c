@@ -54,6 +54,16 @@ static void update_normals_box(mpmWorld *w, int x0, int y0, int x1, int y1) {
 
 void mpm__update_normals(mpmWorld *w) { update_normals_box(w, 0, 0, w->nx - 1, w->ny - 1); }
 
+/* A new world's normals: only the border ring and the cells next to it have
+ * any (the rest are 0, as calloc left them), so creation touches O(perimeter)
+ * of the normal array rather than all of it. */
+void mpm__init_normals(mpmWorld *w) {
+    update_normals_box(w, 0, 0, w->nx - 1, 1);
+    update_normals_box(w, 0, w->ny - 2, w->nx - 1, w->ny - 1);
+    update_normals_box(w, 0, 2, 1, w->ny - 3);
+    update_normals_box(w, w->nx - 2, 2, w->nx - 1, w->ny - 3);
+}
+
 /* Remove the particles standing in solid cells (after an edit filled them). */
 static void evict_particles(mpmWorld *w) {
     mpmParticles *p = &w->p;
@@ -69,38 +79,33 @@ static void evict_particles(mpmWorld *w) {
     mpm__refresh_stats(w);
 }
 
-/* floor(v) clamped to [lo, hi] without converting an out-of-range float to int
- * (undefined behaviour for a huge or infinite v: a region far outside the domain). */
-static int cell_clamp(float v, int lo, int hi) {
-    float f = floorf(v);
-    if (!(f >= (float)lo)) return lo;
-    if (f >= (float)hi) return hi;
-    return (int)f;
-}
-
 static int set_shape(mpmWorld *w, const mpmShape *s, int tag, uint32_t where) {
     if (!w) return MPM_ERR_NULL;
     int st = mpm__shape_check(w, s);
     if (st != MPM_OK) return st;
     if (tag < 0 || tag >= MPM_SOLID_BORDER)
         return mpm__fail(w, MPM_ERR_INVALID, "solid tag must be in 0..%d (got %d)", MPM_SOLID_BORDER - 1, tag);
-    float bx0 = s->circle ? s->x0 - s->x1 : s->x0, bx1 = s->circle ? s->x0 + s->x1 : s->x1;
-    float by0 = s->circle ? s->y0 - s->x1 : s->y0, by1 = s->circle ? s->y0 + s->x1 : s->y1;
-    int x0 = cell_clamp(bx0 * w->inv_dx, 1, w->nx - 1), x1 = cell_clamp(bx1 * w->inv_dx, 0, w->nx - 2);
-    int y0 = cell_clamp(by0 * w->inv_dx, 1, w->ny - 1), y1 = cell_clamp(by1 * w->inv_dx, 0, w->ny - 2);
-    int changed = 0, filled = 0;
-    for (int y = y0; y <= y1; y++)
-        for (int x = x0; x <= x1; x++) {
+    int rows[2], r[2];
+    mpm__shape_rows(w, s, rows);
+    int changed = 0, filled = 0, box[4] = {w->nx, w->ny, -1, -1}; /* the changed cells' bounds */
+    for (int y = rows[0]; y <= rows[1]; y++) {
+        mpm__shape_span(w, s, y, r);
+        for (int x = r[0]; x <= r[1]; x++) {
             size_t id = (size_t)y * w->nx + x;
             int cur = w->solid[id];
-            float cx = ((float)x + 0.5f) * w->dx, cy = ((float)y + 0.5f) * w->dx;
+            double cx = ((double)x + 0.5) * (double)w->dx, cy = ((double)y + 0.5) * (double)w->dx;
             if (cur == tag || !((where >> cur) & 1u) || !mpm__shape_contains(s, cx, cy)) continue;
             w->solid[id] = (uint8_t)tag;
             changed++;
             filled |= cur == 0;
+            if (x < box[0]) box[0] = x;
+            if (y < box[1]) box[1] = y;
+            if (x > box[2]) box[2] = x;
+            if (y > box[3]) box[3] = y;
         }
+    }
     if (changed) {
-        update_normals_box(w, x0 - 1, y0 - 1, x1 + 1, y1 + 1);
+        update_normals_box(w, box[0] - 1, box[1] - 1, box[2] + 1, box[3] + 1);
         if (filled) evict_particles(w);
     }
     mpm__ok(w);

@@ -252,8 +252,8 @@ int mpm__step_alloc(mpmWorld *w) {
     s->avx2 = __builtin_cpu_supports("avx2") && !getenv("MPM_NO_AVX2");
 #endif
     s->nkeys = w->nbands * w->nbx;
-    s->occ = malloc(sizeof(int) * (size_t)s->nkeys);
-    s->tile_of = malloc(sizeof(int) * (size_t)s->nkeys);
+    s->occ = malloc(mpm__bytes((size_t)s->nkeys, sizeof(int)));
+    s->tile_of = malloc(mpm__bytes((size_t)s->nkeys, sizeof(int)));
     /* Tiles for as many blocks as the particles can occupy (each occupied
      * block holds at least one particle), so a running world's heap does not
      * grow; capped at 16384 tiles (64 MiB, touched only as far as used),
@@ -261,17 +261,17 @@ int mpm__step_alloc(mpmWorld *w) {
     s->tile_cap = s->nkeys < w->def.capacity ? s->nkeys : w->def.capacity;
     if (s->tile_cap > 16384) s->tile_cap = 16384;
     if (s->tile_cap < 1) s->tile_cap = 1;
-    s->tiles = malloc(sizeof(float) * TILE_FLOATS * (size_t)s->tile_cap);
-    s->mark = malloc(sizeof *s->mark * (size_t)s->tile_cap);
+    s->tiles = malloc(mpm__bytes((size_t)s->tile_cap, sizeof(float) * TILE_FLOATS));
+    s->mark = malloc(mpm__bytes((size_t)s->tile_cap, sizeof *s->mark));
     if (s->mark) marks_fresh(s->mark, 0, s->tile_cap);
-    s->active = malloc(sizeof(int) * (size_t)s->nkeys);
+    s->active = malloc(mpm__bytes((size_t)s->nkeys, sizeof(int)));
     s->flag = calloc((size_t)s->nkeys, 1);
-    s->hist = malloc(sizeof(int) * (size_t)s->nkeys);
-    s->whist = malloc(sizeof(float) * (size_t)s->nkeys);
+    s->hist = malloc(mpm__bytes((size_t)s->nkeys, sizeof(int)));
+    s->whist = malloc(mpm__bytes((size_t)s->nkeys, sizeof(float)));
     s->hist_threads = 1;
     s->share = calloc(2, sizeof(Share));
-    s->cost = malloc(sizeof(double) * ((size_t)s->nkeys + 1));
-    s->base_occ = malloc(sizeof(double) * (size_t)s->nkeys);
+    s->cost = malloc(mpm__bytes((size_t)s->nkeys + 1, sizeof(double)));
+    s->base_occ = malloc(mpm__bytes((size_t)s->nkeys, sizeof(double)));
     /* 4 floats of padding: batch_columns reads one node past a stencil row */
     s->gvx = calloc((size_t)w->nx * (size_t)w->ny + 4, sizeof(float));
     s->gvy = calloc((size_t)w->nx * (size_t)w->ny + 4, sizeof(float));
@@ -340,9 +340,9 @@ static void update_blocks(mpmWorld *w, const int r[4]) {
         }
     if (s->nocc > s->tile_cap) {
         int cap = s->nocc > 2 * s->tile_cap ? s->nocc : 2 * s->tile_cap;
-        float *t = realloc(s->tiles, sizeof(float) * TILE_FLOATS * (size_t)cap);
+        float *t = realloc(s->tiles, mpm__bytes((size_t)cap, sizeof(float) * TILE_FLOATS));
         if (t) s->tiles = t;
-        TileMark *m = t ? realloc(s->mark, sizeof *s->mark * (size_t)cap) : NULL;
+        TileMark *m = t ? realloc(s->mark, mpm__bytes((size_t)cap, sizeof *s->mark)) : NULL;
         if (m) s->mark = m;
         if (t && m) {
             marks_fresh(s->mark, s->tile_cap, cap);
@@ -523,10 +523,10 @@ static int sort_reserve(mpmWorld *w, int nt) {
     mpmStepScratch *s = w->ss;
     if (nt > MPM_MAX_THREADS_SPLIT) nt = MPM_MAX_THREADS_SPLIT;
     if (nt > s->hist_threads) {
-        int *h = realloc(s->hist, sizeof(int) * (size_t)s->nkeys * (size_t)nt);
+        int *h = realloc(s->hist, mpm__bytes(mpm__bytes((size_t)s->nkeys, (size_t)nt), sizeof(int)));
         if (!h) return s->hist_threads;
         s->hist = h;
-        float *wh = realloc(s->whist, sizeof(float) * (size_t)s->nkeys * (size_t)nt);
+        float *wh = realloc(s->whist, mpm__bytes(mpm__bytes((size_t)s->nkeys, (size_t)nt), sizeof(float)));
         if (!wh) return s->hist_threads;
         s->whist = wh;
         Share *sh = calloc((size_t)nt + 1, sizeof(Share));
@@ -1548,8 +1548,8 @@ int mpm_world_step(mpmWorld *w, float dt) {
 int mpm__world_step(mpmWorld *w, float dt) {
     if (!w) return MPM_ERR_NULL;
     if (!mpm__finite(dt) || dt <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "dt must be finite and > 0 (got %g)", (double)dt);
-    w->stats.substeps = 0;
     if (w->p.count == 0) {
+        w->stats.substeps = 0;
         w->stats.time += dt;
         mpm__ok(w);
         return 0;

@@ -115,7 +115,7 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
             snprintf(why, n, "material %d: %s", i, sub);
             return MPM_ERR_INVALID;
         }
-        if (!mpm__finite(d->cell_size * d->cell_size * d->materials[i].density)) {
+        if (d->materials[i].model != MPM_MODEL_NONE && !mpm__finite(d->cell_size * d->cell_size * d->materials[i].density)) {
             snprintf(why, n, "material %d: density x cell_size^2 (the particle mass scale) overflows", i);
             return MPM_ERR_INVALID;
         }
@@ -201,10 +201,11 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     }
     /* The outermost ring of cells is always solid: it keeps every particle's
      * 3x3 stencil inside the grid. */
-    for (int y = 0; y < w->ny; y++)
-        for (int x = 0; x < w->nx; x++)
-            if (x == 0 || y == 0 || x == w->nx - 1 || y == w->ny - 1) w->solid[(size_t)y * w->nx + x] = MPM_SOLID_BORDER;
-    mpm__update_normals(w);
+    for (int x = 0; x < w->nx; x++)
+        w->solid[x] = w->solid[(size_t)(w->ny - 1) * w->nx + x] = MPM_SOLID_BORDER;
+    for (int y = 1; y < w->ny - 1; y++)
+        w->solid[(size_t)y * w->nx] = w->solid[(size_t)y * w->nx + w->nx - 1] = MPM_SOLID_BORDER;
+    mpm__init_normals(w);
     w->drift = 1e30f;
     w->stats.min_j = w->stats.max_j = 1.0f;
     *out = w;
@@ -222,9 +223,12 @@ void mpm_world_destroy(mpmWorld *w) {
     free(w);
 }
 
-int mpm_world_get_def(const mpmWorld *w, mpmWorldDef *out) {
-    if (!w || !out) return MPM_ERR_NULL;
+int mpm_world_get_def(const mpmWorld *cw, mpmWorldDef *out) {
+    mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
+    if (!w) return MPM_ERR_NULL;
+    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output definition is NULL");
     *out = w->def;
+    mpm__ok(w);
     return MPM_OK;
 }
 
@@ -236,7 +240,7 @@ int mpm_world_set_material(mpmWorld *w, int id, const mpmMaterialDef *m) {
     char why[160];
     if (mpm__material_check(m, why, sizeof why) != MPM_OK)
         return mpm__fail(w, MPM_ERR_INVALID, "material %d: %s", id, why);
-    if (!mpm__finite(w->dx * w->dx * m->density))
+    if (m->model != MPM_MODEL_NONE && !mpm__finite(w->dx * w->dx * m->density))
         return mpm__fail(w, MPM_ERR_INVALID, "material %d: density x cell_size^2 (the particle mass scale) overflows", id);
     if (m->model != w->def.materials[id].model && mpm_particles_count(w, 1u << id) > 0)
         return mpm__fail(w, MPM_ERR_MATERIAL, "material %d is in use by particles and cannot change model", id);
@@ -255,9 +259,12 @@ int mpm_world_set_gravity(mpmWorld *w, float gx, float gy) {
     return MPM_OK;
 }
 
-int mpm_world_get_stats(const mpmWorld *w, mpmStats *out) {
-    if (!w || !out) return MPM_ERR_NULL;
+int mpm_world_get_stats(const mpmWorld *cw, mpmStats *out) {
+    mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
+    if (!w) return MPM_ERR_NULL;
+    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output stats are NULL");
     *out = w->stats;
+    mpm__ok(w);
     return MPM_OK;
 }
 

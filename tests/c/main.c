@@ -19,6 +19,8 @@ int main(void) {
     add_core_tests(s);
     add_api_tests(s);
     add_material_tests(s);
+    add_safety_tests(s);
+    add_region_tests(s);
     SRunner *sr = srunner_create(s);
     srunner_set_fork_status(sr, CK_NOFORK);
     srunner_run_all(sr, CK_VERBOSE);

@@ -164,7 +164,46 @@ static int capacity(StressCtx *ctx) {
     return ok;
 }
 
+/* Fills whose sample count passes 32 bits, at full size: the refused fill of
+ * the Check suite's safety tcase (8195 x 8194 cells at 64 per cell: 2^32 + 2^19
+ * samples, capacity 2^20), then a world that really holds 2^24 particles
+ * (4096 x 4096 cells, one per cell) filled to its capacity, counted by the
+ * region queries, refused one more fill, and stepped once. */
+static int fill_full_size(StressCtx *ctx) {
+    mpmWorldDef d = mpm_world_default();
+    d.grid_width = 8195;
+    d.grid_height = 8194;
+    d.capacity = 1 << 20;
+    mpmWorld *w = stress_world(&d);
+    if (!w) return snprintf(ctx->detail, sizeof ctx->detail, "create 8195 x 8194 failed"), 0;
+    const float X = 8195 * d.cell_size, Y = 8194 * d.cell_size;
+    int r = mpm_particles_fill_rect(w, MPM_WATER, 0.0f, 0.0f, X, Y, 64, 0, 0, 1);
+    int n = mpm_particles_count(w, MPM_MASK_ALL);
+    mpm_world_destroy(w);
+    if (r != MPM_ERR_CAPACITY || n != 0)
+        return snprintf(ctx->detail, sizeof ctx->detail, "8195 x 8194 at 64 per cell: %d (count %d), want CAPACITY", r, n), 0;
+    d = mpm_world_default();
+    d.grid_width = d.grid_height = 4096;
+    d.cell_size = 1.0f / 4096.0f;
+    d.capacity = 1 << 24;
+    if (!(w = stress_world(&d))) return snprintf(ctx->detail, sizeof ctx->detail, "create 4096^2 failed"), 0;
+    const int interior = 4094 * 4094;
+    int a = mpm_particles_fill_rect(w, MPM_SAND, 0.0f, 0.0f, 1.0f, 1.0f, 1, 0, 0, 2);
+    int b = mpm_particles_count_in_rect(w, -1.0f, -1.0f, 2.0f, 2.0f, MPM_MASK_ALL);
+    int c = mpm_particles_count_in_circle(w, 0.5f, 0.5f, 1.0f, MPM_MASK_ALL);
+    int e = mpm_particles_fill_rect(w, MPM_SAND, 0.0f, 0.0f, 1.0f, 1.0f, 64, 0, 0, 3);
+    int s = mpm_world_step(w, 1e-4f);
+    int ok = a == interior && b == a && c == a && e == MPM_ERR_CAPACITY && s > 0 &&
+             mpm_particles_count(w, MPM_MASK_ALL) == a;
+    snprintf(ctx->detail, sizeof ctx->detail,
+             "8195 x 8194 x 64 refused; 4096^2 filled %d (want %d), counted %d and %d, refill %d, step %d", a, interior, b, c,
+             e, s);
+    mpm_world_destroy(w);
+    return ok;
+}
+
 const StressCase stress_cases_api[] = {
     {"repro-threads-hash", "same scene, same hash at 1, 2, 4 threads and run to run", repro, 0},
     {"capacity-memory", "full world refuses with CAPACITY, keeps working; memory bounded", capacity, 0},
+    {"fill-full-size", "fills past 2^32 samples refused; 2^24 particles filled, counted, stepped", fill_full_size, 1},
     {NULL, NULL, NULL, 0}};
