@@ -227,8 +227,7 @@ int mpm_world_get_def(const mpmWorld *cw, mpmWorldDef *out) {
     mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
     if (!w) return MPM_ERR_NULL;
     if (!out) return mpm__fail(w, MPM_ERR_NULL, "output definition is NULL");
-    *out = w->def;
-    mpm__ok(w);
+    *out = w->def; /* a query: leaves the last error of the last call that changed the world */
     return MPM_OK;
 }
 
@@ -263,8 +262,7 @@ int mpm_world_get_stats(const mpmWorld *cw, mpmStats *out) {
     mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
     if (!w) return MPM_ERR_NULL;
     if (!out) return mpm__fail(w, MPM_ERR_NULL, "output stats are NULL");
-    *out = w->stats;
-    mpm__ok(w);
+    *out = w->stats; /* a query, like mpm_world_get_def */
     return MPM_OK;
 }
 

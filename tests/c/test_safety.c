@@ -114,10 +114,15 @@ START_TEST(test_null_outputs_set_the_error) {
     ck_assert_int_eq(mpm_world_get_stats(w, NULL), MPM_ERR_NULL);
     ck_assert_str_ne(mpm_world_last_error(w), stale);
     ck_assert_int_gt((int)strlen(mpm_world_last_error(w)), 0);
-    /* and a succeeding one clears it */
+    /* a query that succeeds leaves the message of the last failure */
     mpmWorldDef got;
+    ck_assert_int_eq(mpm_world_step(w, -1.0f), MPM_ERR_INVALID);
+    const char *why = "dt must be finite and > 0 (got -1)";
+    ck_assert_str_eq(mpm_world_last_error(w), why);
     ck_assert_int_eq(mpm_world_get_def(w, &got), MPM_OK);
-    ck_assert_str_eq(mpm_world_last_error(w), "");
+    mpmStats st;
+    ck_assert_int_eq(mpm_world_get_stats(w, &st), MPM_OK);
+    ck_assert_str_eq(mpm_world_last_error(w), why);
     mpm_world_destroy(w);
 }
 END_TEST
