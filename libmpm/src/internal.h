@@ -146,6 +146,12 @@ int mpm__world_step(mpmWorld *w, float dt);  /* mpm_world_step in the build's ba
 int mpm__world_step_avx2(mpmWorld *w, float dt); /* the same, compiled for AVX2 (step_avx2.c) */
 #endif
 
+/* ---- reference.c ---- */
+/* One substep of dt seconds by the scalar reference step (see reference.c):
+ * no sort, no threads; MPM_OK or MPM_ERR_NOMEM. The tests compare it with the
+ * fast step. */
+int mpm__reference_step(mpmWorld *w, float dt);
+
 /* ---- solid.c ---- */
 void mpm__update_normals(mpmWorld *w);
 void mpm__init_normals(mpmWorld *w); /* a new world: the border ring only */
