@@ -49,7 +49,9 @@ $(LIB_A): $(LIB_OBJ)
 $(LIB_SO): $(LIB_OBJ)
 	$(CC) -shared -o $@ $^ $(LDLIBS_LIB)
 
-PC_TEXT = prefix=$(1)\nlibdir=$(2)\nincludedir=$(3)\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: 0.1.0\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n
+# The version is defined once, in mpm.h (MPM_VERSION_MAJOR/MINOR/PATCH)
+VERSION := $(shell sed -n 's/^\#define MPM_VERSION_\(MAJOR\|MINOR\|PATCH\) \([0-9]*\).*/\2/p' libmpm/include/mpm.h | paste -sd.)
+PC_TEXT = prefix=$(1)\nlibdir=$(2)\nincludedir=$(3)\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: $(VERSION)\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n
 $(PC): Makefile | $(BUILD)/obj
 	printf '$(call PC_TEXT,$(abspath $(BUILD)),$${prefix},$(abspath $(INCLUDE)))' > $@
 

@@ -24,7 +24,17 @@
 #endif
 
 /* Particles are stored as structure-of-arrays so each pass streams only the
- * fields it needs (a fluid never touches F). */
+ * fields it needs (a fluid never touches F). Besides x, y (double) and mat
+ * (bytes), the float arrays are listed once, in MPM_PARTICLE_FLOATS, which
+ * allocation, hashing, sorting and erasing iterate: X(name, hashed), where
+ * hashed says whether mpm_world_hash covers the array (the rest volume does
+ * not change in a step, so it is left out). */
+#define MPM_PARTICLE_FLOATS(X)                                                                    \
+    X(vx, 1) X(vy, 1) X(c00, 1) X(c01, 1) X(c10, 1) X(c11, 1) X(f00, 1) X(f01, 1) X(f10, 1) X(f11, 1) \
+    X(j, 1) X(vol, 0)
+#define MPM_COUNT_FLOAT_(name, hashed) +1
+enum { MPM_NFLOAT = 0 MPM_PARTICLE_FLOATS(MPM_COUNT_FLOAT_) }; /* how many float arrays */
+
 typedef struct mpmParticles {
     int count, capacity;
     double *x, *y;         /* position, m: double, so that long flights accumulate no
@@ -60,6 +70,10 @@ typedef struct mpmMaterialCache {
 
 typedef struct mpmStepScratch mpmStepScratch; /* defined in step.c */
 
+/* A world's drift after particles were added, removed or reordered outside a
+ * step: larger than any bound, so the next substep re-sorts before it scatters. */
+#define MPM_ORDER_INVALID 1e30f
+
 struct mpmWorld {
     mpmWorldDef def;
     mpmMaterialCache cache[MPM_MAX_MATERIALS];
@@ -75,7 +89,8 @@ struct mpmWorld {
                             * block_count[k] .. block_count[k+1]-1 (block = 8x8 cells) */
     int *key;              /* block key of each particle, capacity */
     int *perm;             /* scratch for the sort, capacity */
-    float drift;           /* largest displacement since the last sort, cells */
+    float drift;           /* largest displacement since the last sort, cells, or
+                            * MPM_ORDER_INVALID */
     mpmStepScratch *ss;    /* step.c's sparse-block and sort state (mpm__step_alloc) */
     void *lanes;           /* the one block every per-particle array is carved from (mpmLanes) */
     mpmStats stats;
@@ -113,7 +128,6 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]);
 #define MPM_BATCH 16
 void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]);
 void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on);
-float mpm__wave_speed(const mpmWorld *w, int i);
 float mpm__wave_speed_j(const mpmWorld *w, int material, float j); /* monotone in j */
 
 /* ---- particles.c ---- */

@@ -349,10 +349,9 @@ void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
  * J = 1, 0.84 for nu = 0.3, 0.89 for nu = 0.2 (one particle at a fixed substep
  * blows up at 0.72 (water) and 0.84 (jelly)). For J <= 1 the fluid's c_s uses
  * the J = 1 value, an upper bound; both terms stay monotone in j. */
-float mpm__wave_speed(const mpmWorld *w, int i) { return mpm__wave_speed_j(w, w->p.mat[i], w->p.j[i]); }
-
-/* The same for a particle of material id whose j field is j. step.c takes the
- * CFL bound from the extremes of j per material, so this must stay monotone in j. */
+/* For a particle of material id whose j field is j (Jp for snow, J for a
+ * fluid). step.c takes the CFL bound from the extremes of j per material, so
+ * this must stay monotone in j. */
 float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     const mpmMaterialDef *m = &w->def.materials[id];
     float c = w->cache[id].wave_speed, cs = w->cache[id].stable_speed;

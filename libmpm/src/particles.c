@@ -45,7 +45,7 @@ void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y
 }
 
 static void after_change(mpmWorld *w) {
-    w->drift = 1e30f; /* the band order is stale: re-sort before the next scatter */
+    w->drift = MPM_ORDER_INVALID; /* the block order is stale */
     mpm__refresh_stats(w);
     mpm__ok(w);
 }
@@ -183,7 +183,9 @@ int mpm_particles_fill_circle(mpmWorld *w, int material, float cx, float cy, flo
  * hashes stay reproducible). */
 void mpm__particles_remove(mpmWorld *w, const uint8_t *kill) {
     mpmParticles *p = &w->p;
-    float *f[] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
+#define MPM_FLOAT_ARRAY_(name, hashed) p->name,
+    float *f[] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
+#undef MPM_FLOAT_ARRAY_
     int n = 0;
     for (int i = 0; i < p->count; i++) {
         if (kill[i]) continue;

@@ -75,7 +75,7 @@ static void evict_particles(mpmWorld *w) {
     for (int i = 0; i < p->count; i++) kill[i] = (uint8_t)mpm__cell_solid(w, p->x[i], p->y[i]);
     mpm__particles_remove(w, kill);
     free(kill);
-    w->drift = 1e30f;
+    w->drift = MPM_ORDER_INVALID;
     mpm__refresh_stats(w);
 }
 

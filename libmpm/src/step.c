@@ -131,7 +131,7 @@ static int wait_passive(void) {
  * Every node therefore sums its contributions in an order that does not depend
  * on the threads: the step is bit-identical for any thread count. */
 #define MAX_DRIFT 2.9f /* cells a particle may move between sorts (see TILE) */
-#define NFLOAT 12
+#define NFLOAT MPM_NFLOAT
 #define TILE 16
 #define TILE_ORIGIN 4
 #define TILE_FLOATS (TILE * TILE * 4)
@@ -641,7 +641,9 @@ static void sort_team(mpmWorld *w, float drift) {
         h[k] = at;
     }
     team_barrier(s, T);
-    float *src[NFLOAT] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
+#define MPM_FLOAT_ARRAY_(name, hashed) p->name,
+    float *src[NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
+#undef MPM_FLOAT_ARRAY_
     const int g0 = run_particle(w, s->share[t].occ0), g1 = run_particle(w, s->share[t + 1].occ0);
     for (int i = g0, n; i < g1; i += n) {
         /* mostly runs of particles that kept their order: copied as ranges */
@@ -667,8 +669,9 @@ static void sort_team(mpmWorld *w, float drift) {
         double *d = p->x; p->x = s->x; s->x = d;
         d = p->y; p->y = s->y; s->y = d;
         uint8_t *m = p->mat; p->mat = s->mat; s->mat = m;
-        float **f[NFLOAT] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
-                             &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
+#define MPM_FLOAT_LANE_(name, hashed) &p->name,
+        float **f[NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_LANE_)};
+#undef MPM_FLOAT_LANE_
         for (int k = 0; k < NFLOAT; k++) {
             float *tmp = *f[k];
             *f[k] = s->f[k];
@@ -1657,7 +1660,7 @@ int mpm__world_step(mpmWorld *w, float dt) {
     w->ss->epoch = epoch0 + (unsigned)taken + 1u; /* past any epoch this step used */
     if (w->ss->nomem) {
         w->ss->nomem = 0;
-        w->drift = 1e30f; /* the block lists are incomplete: rebuild them next time */
+        w->drift = MPM_ORDER_INVALID; /* the block lists are incomplete: rebuild them next time */
         status = mpm__fail(w, MPM_ERR_NOMEM, "out of memory for the scatter tiles");
     } else if (grid_bad) {
         status = mpm__fail(w, MPM_ERR_UNSTABLE, "grid velocity not finite at %d nodes; particles left unchanged", grid_bad);

@@ -7,7 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *mpm_version(void) { return "0.1.0"; }
+#define MPM_STR_(x) #x
+#define MPM_XSTR_(x) MPM_STR_(x)
+const char *mpm_version(void) {
+    return MPM_XSTR_(MPM_VERSION_MAJOR) "." MPM_XSTR_(MPM_VERSION_MINOR) "." MPM_XSTR_(MPM_VERSION_PATCH);
+}
 
 const char *mpm_status_string(int status) {
     switch (status) {
@@ -138,8 +142,9 @@ static void world_lanes(mpmWorld *w, mpmLanes *l) {
     size_t cap = (size_t)w->def.capacity;
     p->x = mpm__lanes_take(l, sizeof(double) * cap);
     p->y = mpm__lanes_take(l, sizeof(double) * cap);
-    float **f[] = {&p->vx, &p->vy, &p->c00, &p->c01, &p->c10, &p->c11,
-                   &p->f00, &p->f01, &p->f10, &p->f11, &p->j, &p->vol};
+#define MPM_FLOAT_LANE_(name, hashed) &p->name,
+    float **f[] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_LANE_)};
+#undef MPM_FLOAT_LANE_
     for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) *f[k] = mpm__lanes_take(l, sizeof(float) * cap);
     p->mat = mpm__lanes_take(l, cap);
     w->key = mpm__lanes_take(l, sizeof(int) * cap);
@@ -206,7 +211,7 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     for (int y = 1; y < w->ny - 1; y++)
         w->solid[(size_t)y * w->nx] = w->solid[(size_t)y * w->nx + w->nx - 1] = MPM_SOLID_BORDER;
     mpm__init_normals(w);
-    w->drift = 1e30f;
+    w->drift = MPM_ORDER_INVALID;
     w->stats.min_j = w->stats.max_j = 1.0f;
     *out = w;
     return MPM_OK;
@@ -280,12 +285,14 @@ uint64_t mpm_world_hash(const mpmWorld *w) {
     if (!w) return h;
     const mpmParticles *p = &w->p;
     size_t n = (size_t)p->count * sizeof(float);
-    const float *f[] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11,
-                        p->f00, p->f01, p->f10, p->f11, p->j};
+#define MPM_FLOAT_ARRAY_(name, hashed) {p->name, hashed},
+    const struct { const float *a; int hashed; } f[] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
+#undef MPM_FLOAT_ARRAY_
     h = fnv(h, &p->count, sizeof p->count);
     h = fnv(h, p->x, (size_t)p->count * sizeof(double));
     h = fnv(h, p->y, (size_t)p->count * sizeof(double));
-    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) h = fnv(h, f[k], n);
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+        if (f[k].hashed) h = fnv(h, f[k].a, n);
     h = fnv(h, p->mat, (size_t)p->count);
     return h;
 }

@@ -42,7 +42,9 @@ static void sort_by_block(mpmWorld *w) {
         for (int i = 0; i < n; i++) dx[i] = dv[k][perm[i]];
         memcpy(dv[k], dx, sizeof(double) * (size_t)n);
     }
-    float *fv[] = {p->vx, p->vy, p->c00, p->c01, p->c10, p->c11, p->f00, p->f01, p->f10, p->f11, p->j, p->vol};
+#define FLOAT_ARRAY(name, hashed) p->name,
+    float *fv[] = {MPM_PARTICLE_FLOATS(FLOAT_ARRAY)};
+#undef FLOAT_ARRAY
     for (size_t k = 0; k < sizeof fv / sizeof fv[0]; k++) {
         for (int i = 0; i < n; i++) df[i] = fv[k][perm[i]];
         memcpy(fv[k], df, sizeof(float) * (size_t)n);
@@ -63,8 +65,12 @@ static void copy_state(mpmWorld *dst, const mpmWorld *src) {
     d->count = s->count;
     memcpy(d->x, s->x, n * sizeof(double));
     memcpy(d->y, s->y, n * sizeof(double));
-    const float *sf[] = {s->vx, s->vy, s->c00, s->c01, s->c10, s->c11, s->f00, s->f01, s->f10, s->f11, s->j, s->vol};
-    float *df[] = {d->vx, d->vy, d->c00, d->c01, d->c10, d->c11, d->f00, d->f01, d->f10, d->f11, d->j, d->vol};
+#define FLOAT_ARRAY(name, hashed) s->name,
+    const float *sf[] = {MPM_PARTICLE_FLOATS(FLOAT_ARRAY)};
+#undef FLOAT_ARRAY
+#define FLOAT_ARRAY(name, hashed) d->name,
+    float *df[] = {MPM_PARTICLE_FLOATS(FLOAT_ARRAY)};
+#undef FLOAT_ARRAY
     for (size_t k = 0; k < sizeof sf / sizeof sf[0]; k++) memcpy(df[k], sf[k], n * sizeof(float));
     memcpy(d->mat, s->mat, n);
 }
@@ -117,7 +123,7 @@ static double compare_run(mpmWorld *fast, mpmWorld *ref, int substeps, void (*ed
         if (edit) edit(fast, k);
         copy_state(ref, fast);
         sort_by_block(ref);
-        fast->drift = 1e30f; /* sort first, as the reference order assumes */
+        fast->drift = MPM_ORDER_INVALID; /* sort first, as the reference order assumes */
         float h = mpm_world_stable_substep(fast);
         FAIL_IF(mpm_world_step(fast, h) != 1, "substep %d: %s", k, mpm_world_last_error(fast));
         FAIL_IF(mpm__reference_step(ref, h) != MPM_OK, "reference substep %d failed", k);
