@@ -64,7 +64,8 @@ install: lib
 # clang, libclang-rt-14-dev, libomp-dev: the libFuzzer targets (fuzz/fuzz.mk; libFuzzer
 # and the sanitizer runtimes are in libclang-rt-14-dev on Debian 12, which clang only
 # recommends; libomp for clang's -fopenmp). valgrind: `make valgrind`.
-DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
+# libsdl2-image-dev: the game's PNG screenshots (IMG_SavePNG).
+DEB_PKGS := check pkg-config libsdl2-dev libsdl2-image-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
 deps: $(VENV)/.ok deps-check
 deps-check:
 	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \

@@ -2,16 +2,19 @@
 # WARN, BUILD, LIB_A, INCLUDE and deps-check.
 #   make game         build $(BUILD)/taicro
 #   make play         build and run it in a window
-#   make test-game    loader/unit tests + every level's solution replay (must win)
-#                     and a no-digging run (must not win)
+#   make test-game    loader/unit tests, the screenshot writer's test, every level's
+#                     solution replay (must win) and a no-digging run (must not win)
 #   make screenshots  write docs/screenshots/*.png
 
-GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/image.c
-GAME_SRC      := $(GAME_CORE_SRC) game/play.c game/render.c game/canvas.c game/font.c game/main.c
+GAME_CORE_SRC := game/level.c game/script.c game/progress.c
+GAME_SRC      := $(GAME_CORE_SRC) game/image.c game/play.c game/render.c game/canvas.c game/font.c game/main.c
 GAME_HDR      := $(wildcard game/*.h)
 GAME_CFLAGS   := $(WARN) -O2 -fopenmp -I$(INCLUDE)
 TAICRO        := $(BUILD)/taicro
 GAME_UNITS    := $(BUILD)/taicro_units
+GAME_IMGTEST  := $(BUILD)/taicro_image_test
+# SDL2 for the window, SDL2_image for PNG screenshots (IMG_SavePNG)
+GAME_SDL      = $$(pkg-config --cflags --libs sdl2 SDL2_image)
 GAME_SHOTS    := docs/screenshots
 
 .PHONY: game play test-game test-game-units test-game-levels screenshots
@@ -19,7 +22,7 @@ GAME_SHOTS    := docs/screenshots
 game: $(TAICRO)
 
 $(TAICRO): $(GAME_SRC) $(GAME_HDR) $(LIB_A) libmpm/include/mpm.h | deps-check
-	$(CC) $(GAME_CFLAGS) $$(pkg-config --cflags sdl2) $(GAME_SRC) $(LIB_A) $$(pkg-config --libs sdl2) -fopenmp -lm -o $@
+	$(CC) $(GAME_CFLAGS) $(GAME_SRC) $(LIB_A) $(GAME_SDL) -fopenmp -lm -o $@
 
 # The unit tests cover the SDL-free, libmpm-free modules and run under the
 # address and undefined-behaviour sanitizers.
@@ -27,13 +30,19 @@ $(GAME_UNITS): game/test_units.c $(GAME_CORE_SRC) $(GAME_HDR)
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all game/test_units.c $(GAME_CORE_SRC) -lm -o $@
 
+# The screenshot writer: PNG and BMP written and read back through SDL2_image and SDL.
+$(GAME_IMGTEST): game/test_image.c game/image.c game/image.h | deps-check
+	@mkdir -p $(BUILD)
+	$(CC) $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all game/test_image.c game/image.c $(GAME_SDL) -o $@
+
 # Passive OpenMP waiting: on a busy 2-core machine, spinning worker threads make
 # libmpm's step several times slower (see game/README.md); override to taste.
 play: $(TAICRO)
 	OMP_WAIT_POLICY=$${OMP_WAIT_POLICY:-passive} $(TAICRO) --levels levels
 
-test-game-units: $(GAME_UNITS)
+test-game-units: $(GAME_UNITS) $(GAME_IMGTEST)
 	$(GAME_UNITS) levels
+	$(GAME_IMGTEST) $(BUILD)
 
 test-game-levels: $(TAICRO)
 	game/test_levels.sh $(TAICRO) levels

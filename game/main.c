@@ -329,7 +329,7 @@ static void print_stats(App *app, double wall_ms, const char *prefix)
 static int save_shot(App *app, const char *path)
 {
     if (image_write(path, app->rend.c.px, WIN_W, WIN_H) != 0) {
-        fprintf(stderr, "taicro: cannot write %s\n", path);
+        fprintf(stderr, "taicro: cannot write %s: %s\n", path, SDL_GetError());
         return -1;
     }
     if (!app->opt.quiet)

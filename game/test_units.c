@@ -1,6 +1,7 @@
 /*
  * TaiCro unit tests for the modules that need neither SDL nor libmpm: the level
- * loader, dig scripts, saved progress and the image writers. Built with the
+ * loader, dig scripts and saved progress (the screenshot writer, which uses
+ * SDL2_image, is game/test_image.c). Built with the
  * address and undefined-behaviour sanitizers by `make test-game-units`.
  * Usage: taicro_units [levels-dir]   (the shipped levels are checked too)
  */
@@ -11,10 +12,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
-#include "image.h"
 #include "level.h"
 #include "progress.h"
 #include "script.h"
@@ -493,213 +492,6 @@ static void test_progress(const char *tmpdir)
           "home: %s", buf);
 }
 
-/* ---- images ---------------------------------------------------------------------------------- */
-
-/* A small inflater for the fixed-Huffman and stored blocks our encoder writes,
- * to check the PNG byte for byte. Returns the output length or -1. */
-typedef struct In {
-    const unsigned char *p;
-    size_t n, pos;
-    int bit;
-} In;
-
-static int getbit(In *in)
-{
-    if (in->pos >= in->n)
-        return -1;
-    int b = (in->p[in->pos] >> in->bit) & 1;
-    if (++in->bit == 8) {
-        in->bit = 0;
-        in->pos++;
-    }
-    return b;
-}
-
-static int getbits(In *in, int n)
-{
-    int v = 0;
-    for (int i = 0; i < n; i++) {
-        int b = getbit(in);
-        if (b < 0)
-            return -1;
-        v |= b << i;
-    }
-    return v;
-}
-
-static int gethuff(In *in, int n, int code)
-{
-    for (int i = 0; i < n; i++) {
-        int b = getbit(in);
-        if (b < 0)
-            return -1;
-        code = (code << 1) | b;
-    }
-    return code;
-}
-
-static long inflate_fixed(const unsigned char *z, size_t zn, unsigned char *out, size_t cap)
-{
-    static const int lb[29] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
-    static const int le[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
-    static const int db[30] = {1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
-    static const int de[30] = {0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
-    if (zn < 6 || z[0] != 0x78 || ((z[0] << 8) | z[1]) % 31 != 0)
-        return -1;
-    In in = {z + 2, zn - 6, 0, 0};
-    size_t o = 0;
-    int final = 0;
-    while (!final) {
-        final = getbit(&in);
-        int type = getbits(&in, 2);
-        if (final < 0 || type < 0)
-            return -1;
-        if (type == 0) {
-            if (in.bit) { in.bit = 0; in.pos++; }
-            if (in.pos + 4 > in.n) return -1;
-            size_t len = in.p[in.pos] | (in.p[in.pos + 1] << 8);
-            in.pos += 4;
-            if (in.pos + len > in.n || o + len > cap) return -1;
-            memcpy(out + o, in.p + in.pos, len);
-            o += len;
-            in.pos += len;
-            continue;
-        }
-        if (type != 1)
-            return -1;
-        for (;;) {
-            int c = gethuff(&in, 7, 0), sym;
-            if (c < 0) return -1;
-            if (c <= 0x17)
-                sym = 256 + c;
-            else {
-                c = gethuff(&in, 1, c);
-                if (c < 0) return -1;
-                if (c >= 0x30 && c <= 0xBF) sym = c - 0x30;
-                else if (c >= 0xC0 && c <= 0xC7) sym = 280 + c - 0xC0;
-                else {
-                    c = gethuff(&in, 1, c);
-                    if (c < 0x190 || c > 0x1FF) return -1;
-                    sym = 144 + c - 0x190;
-                }
-            }
-            if (sym < 256) {
-                if (o >= cap) return -1;
-                out[o++] = (unsigned char)sym;
-            } else if (sym == 256) {
-                break;
-            } else {
-                int li = sym - 257;
-                if (li > 28) return -1;
-                int len = lb[li] + getbits(&in, le[li]);
-                int dc = gethuff(&in, 5, 0);
-                if (dc < 0 || dc > 29) return -1;
-                int dist = db[dc] + getbits(&in, de[dc]);
-                if ((size_t)dist > o || o + (size_t)len > cap) return -1;
-                for (int k = 0; k < len; k++, o++)
-                    out[o] = out[o - (size_t)dist];
-            }
-        }
-    }
-    const unsigned char *a = z + zn - 4;
-    uint32_t ad = ((uint32_t)a[0] << 24) | ((uint32_t)a[1] << 16) | ((uint32_t)a[2] << 8) | a[3];
-    if (ad != image_adler32(out, o))
-        return -1;
-    return (long)o;
-}
-
-static uint32_t rd32(const unsigned char *p) { return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3]; }
-
-static int paeth(int a, int b, int c)
-{
-    int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
-    return (pa <= pb && pa <= pc) ? a : pb <= pc ? b : c;
-}
-
-static void test_images(const char *tmpdir)
-{
-    CHECK(image_crc32((const unsigned char *)"123456789", 9, 0) == 0xCBF43926u, "crc32 check value");
-    CHECK(image_adler32((const unsigned char *)"Wikipedia", 9) == 0x11E60398u, "adler32 check value");
-    int w = 123, h = 77;
-    uint32_t *px = malloc(sizeof(uint32_t) * (size_t)w * h);
-    unsigned s = 7;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            s = s * 1103515245u + 12345u;
-            /* flat areas, gradients and noise, so every filter and match length is used */
-            uint32_t c = x < 40 ? 0xFF336699u : x < 80 ? (0xFF000000u | (uint32_t)(x * 2) << 16 | (uint32_t)(y * 3) << 8) : (s >> 8);
-            px[(size_t)y * w + x] = c;
-        }
-    size_t len = 0;
-    unsigned char *png = image_png_encode(px, w, h, &len);
-    CHECK(png && len > 8 && memcmp(png, "\x89PNG\r\n\x1a\n", 8) == 0, "PNG signature");
-    /* walk the chunks, check CRCs, gather IDAT */
-    size_t pos = 8, zlen = 0;
-    unsigned char *z = malloc(len);
-    int ihdr = 0, iend = 0;
-    while (png && pos + 12 <= len) {
-        uint32_t n = rd32(png + pos);
-        const unsigned char *type = png + pos + 4;
-        CHECK(pos + 12 + n <= len, "chunk fits");
-        if (pos + 12 + n > len)
-            break;
-        CHECK(image_crc32(type, n + 4, 0) == rd32(png + pos + 8 + n), "chunk %.4s CRC", type);
-        if (!memcmp(type, "IHDR", 4))
-            ihdr = rd32(png + pos + 8) == (uint32_t)w && rd32(png + pos + 12) == (uint32_t)h && png[pos + 16] == 8 &&
-                   png[pos + 17] == 2;
-        if (!memcmp(type, "IDAT", 4)) {
-            memcpy(z + zlen, png + pos + 8, n);
-            zlen += n;
-        }
-        if (!memcmp(type, "IEND", 4))
-            iend = 1;
-        pos += 12 + n;
-    }
-    CHECK(ihdr && iend, "IHDR %d IEND %d", ihdr, iend);
-    size_t rawn = (size_t)(w * 3 + 1) * h;
-    unsigned char *raw = malloc(rawn + 16);
-    long got = inflate_fixed(z, zlen, raw, rawn + 16);
-    CHECK(got == (long)rawn, "inflated %ld bytes, want %zu", got, rawn);
-    if (got == (long)rawn) {
-        /* undo the filters and compare every pixel */
-        unsigned char *img = calloc(rawn, 1);
-        size_t stride = (size_t)w * 3;
-        int same = 1;
-        for (int y = 0; y < h; y++) {
-            int f = raw[(size_t)y * (stride + 1)];
-            const unsigned char *src = raw + (size_t)y * (stride + 1) + 1;
-            unsigned char *row = img + (size_t)y * stride, *up = y ? row - stride : NULL;
-            for (size_t i = 0; i < stride; i++) {
-                int a = i >= 3 ? row[i - 3] : 0, b = up ? up[i] : 0, c = (up && i >= 3) ? up[i - 3] : 0;
-                int pred = f == 0 ? 0 : f == 1 ? a : f == 2 ? b : f == 3 ? (a + b) / 2 : paeth(a, b, c);
-                row[i] = (unsigned char)(src[i] + pred);
-            }
-            for (int x = 0; x < w; x++) {
-                uint32_t c = px[(size_t)y * w + x];
-                if (row[3 * x] != ((c >> 16) & 255) || row[3 * x + 1] != ((c >> 8) & 255) || row[3 * x + 2] != (c & 255))
-                    same = 0;
-            }
-        }
-        CHECK(same, "decoded PNG differs from the pixels");
-        free(img);
-    }
-    CHECK(zlen < rawn, "compressed %zu of %zu bytes", zlen, rawn);
-    free(raw);
-    free(z);
-    free(png);
-    /* BMP and PPM files */
-    char path[512];
-    snprintf(path, sizeof path, "%s/t.bmp", tmpdir);
-    CHECK(image_write(path, px, w, h) == 0, "write %s", path);
-    struct stat st;
-    CHECK(stat(path, &st) == 0 && st.st_size == 54 + ((w * 3 + 3) & ~3) * h, "BMP size");
-    snprintf(path, sizeof path, "%s/t.ppm", tmpdir);
-    CHECK(image_write(path, px, w, h) == 0, "write %s", path);
-    CHECK(stat(path, &st) == 0 && st.st_size == (long)strlen("P6\n123 77\n255\n") + w * h * 3, "PPM size");
-    CHECK(image_write("/nonexistent/dir/x.png", px, w, h) == -1, "unwritable path fails");
-    free(px);
-}
-
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -714,7 +506,6 @@ int main(int argc, char **argv)
     test_scripts();
     test_recorder(tmpdir);
     test_progress(tmpdir);
-    test_images(tmpdir);
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];
