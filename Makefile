@@ -74,10 +74,11 @@ deps-check:
 	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
 	fi
-$(VENV)/.ok: bindings/requirements-dev.txt
+# validation/requirements.txt: matplotlib for the accuracy plots (make plots)
+$(VENV)/.ok: bindings/requirements-dev.txt validation/requirements.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -r bindings/requirements-dev.txt
+	$(PY) -m pip install -q -r bindings/requirements-dev.txt -r validation/requirements.txt
 	touch $@
 
 # ---- C tests (Check) ------------------------------------------------------

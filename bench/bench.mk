@@ -8,7 +8,7 @@
 #                      (bench/peers.py, in a venv under $(BUILD)); then the dam break
 #                      of the accuracy suite with its Taichi peer (mpm88's scheme at
 #                      12, 24, 48 cells over a) in the same run: make bench-accuracy
-#                      ONLY=dam_break (build/accuracy/dam_break.csv, docs/accuracy/
+#                      ONLY=dam_break (docs/accuracy/dam_break*.csv and
 #                      dam_break*.png); skipped with a message if Taichi cannot be
 #                      installed
 #   make bench-pair    build $(BUILD)/pair, the paired frame-by-frame A/B of two

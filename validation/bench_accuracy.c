@@ -1,9 +1,10 @@
 /* make bench-accuracy: the run-time-against-error sweeps of issue 5.
  * For every problem: a resolution sweep, a CFL sweep and a particles-per-cell
  * sweep; each configuration runs REPEATS times (median wall time, monotonic
- * clock, fixed thread count). Writes build/accuracy/<problem>.csv, plots
- * docs/accuracy/<problem>.png and the measured tables docs/accuracy/tables.md,
- * which docs/ACCURACY.md is assembled from.
+ * clock, fixed thread count). Writes docs/accuracy/<problem>.csv (and the dam
+ * break's front Z(T), docs/accuracy/dam_break_fronts.csv) and the measured tables
+ * docs/accuracy/tables.md, which docs/ACCURACY.md is assembled from; the plots
+ * docs/accuracy/<problem>.png are drawn from the CSVs by validation/plot.py (make plots).
  *
  * The dam break also runs, in the same invocation, its Taichi peer
  * (bench/peers.py --dam-break: mpm88's scheme at 12, 24, 48 cells over a)
@@ -82,7 +83,7 @@ static run do_run(const char *pname, vres (*f)(vcfg), const char *sweep, int res
 
 static void write_csv(const char *name, run *u, int n, const char *auxnames) {
     char path[256];
-    snprintf(path, sizeof path, "build/accuracy/%s.csv", name);
+    snprintf(path, sizeof path, "docs/accuracy/%s.csv", name);
     FILE *f = fopen(path, "w");
     if (!f) { perror(path); return; }
     fprintf(f, "problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,%s,wall_median_s,wall_min_s,wall_max_s,substeps,particles,"
@@ -96,113 +97,10 @@ static void write_csv(const char *name, run *u, int n, const char *auxnames) {
     fclose(f);
 }
 
-/* One plotted series: the runs of one sweep (of one code), ordered by the
- * swept parameter; a CFL or ppc sweep includes its base configuration (the
- * resolution-sweep run of the same code at the sweep's resolution). */
-typedef struct sweepdef {
-    const char *sweep, *code;
-    int key;          /* ordered by 0 res, 1 cfl, 2 ppc */
-    unsigned rgb;
-    int pareto;       /* part of the Pareto front */
-    const char *label;
-} sweepdef;
-
-static void plot_sweeps(const char *name, const char *title, const char *ylab, run *u, int n, const sweepdef *sd, int nsd) {
-    static double xs[8][64], ys[8][64], key[8][64];
-    int cnt[8] = {0};
-    vseries s[8];
-    if (nsd > 8) nsd = 8;
-    for (int k = 0; k < nsd; k++) {
-        int base_res = -1;
-        for (int i = 0; i < n; i++)
-            if (!strcmp(u[i].sweep, sd[k].sweep) && !strcmp(u[i].code, sd[k].code)) { base_res = u[i].c.res; break; }
-        for (int i = 0; i < n; i++) {
-            int mine = !strcmp(u[i].sweep, sd[k].sweep) && !strcmp(u[i].code, sd[k].code);
-            int base = sd[k].key > 0 && !strcmp(u[i].sweep, "res") && !strcmp(u[i].code, sd[k].code) && u[i].c.res == base_res;
-            if (!(mine || base) || cnt[k] >= 64) continue;
-            double kv = sd[k].key == 0 ? u[i].c.res : sd[k].key == 1 ? u[i].cfl : u[i].ppc;
-            int j = cnt[k]++;
-            while (j > 0 && key[k][j - 1] > kv) {
-                key[k][j] = key[k][j - 1]; xs[k][j] = xs[k][j - 1]; ys[k][j] = ys[k][j - 1];
-                j--;
-            }
-            key[k][j] = kv; xs[k][j] = u[i].wall_med; ys[k][j] = u[i].err;
-        }
-        vseries v = {xs[k], ys[k], cnt[k], sd[k].rgb, sd[k].pareto, sd[k].label, 0};
-        s[k] = v;
-    }
-    char path[256];
-    snprintf(path, sizeof path, "docs/accuracy/%s.png", name);
-    png_loglog(path, title, "WALL TIME (S), MEDIAN OF RUNS", ylab, s, nsd);
-}
-
-static const sweepdef SW3[3] = {{"res", "libmpm", 0, 0xd62728, 1, "RESOLUTION"},
-                                {"cfl", "libmpm", 1, 0x1f77b4, 1, "CFL"},
-                                {"ppc", "libmpm", 2, 0x2ca02c, 1, "PARTICLES/CELL"}};
-static void plot(const char *name, const char *title, const char *ylab, run *u, int n) {
-    plot_sweeps(name, title, ylab, u, n, SW3, 3);
-}
-
-/* ---- dam break: the plots, the Taichi peer ---------------------------- */
-static const sweepdef SWDAM[5] = {{"res", "libmpm", 0, 0xd62728, 1, "LIBMPM RES"},
-                                  {"cfl", "libmpm", 1, 0x1f77b4, 1, "LIBMPM CFL"},
-                                  {"ppc", "libmpm", 2, 0x2ca02c, 1, "LIBMPM PPC"},
-                                  {"j1", "libmpm", 0, 0xff7f0e, 1, "LIBMPM J=1 RES"},
-                                  {"taichi", "taichi", 0, 0x9467bd, 0, "TAICHI MPM88 RES"}};
-static const char *DAM_T1 = "3 DAM BREAK: MAX REL. ERROR OF Z VS MARTIN-MOYCE, T 1-3.5";
-static const char *DAM_T2 = "3 DAM BREAK: MAX REL. DIFF. OF Z VS FINEST RUN OF SAME CODE";
-
-static void dam_plots(run *u, int n) {
-    static run v[64];
-    sweepdef sd[5];
-    plot_sweeps("dam_break", DAM_T1, "MAX REL. ERROR OF Z", u, n, SWDAM, 5);
-    for (int i = 0; i < n && i < 64; i++) { v[i] = u[i]; v[i].err = u[i].r.aux[1]; }
-    /* the front over the test configuration's sweeps only (the J=1 runs have their own reference) */
-    memcpy(sd, SWDAM, sizeof sd);
-    sd[3].pareto = 0;
-    plot_sweeps("dam_break_self", DAM_T2, "MAX REL. DIFF. OF Z", v, n < 64 ? n : 64, sd, 5);
-}
-
-/* Z(T): the data, libmpm (test config) and the peer at 12, 24, 48 cells;
- * from build/accuracy/dam_break_fronts.csv (written by dam_fronts_csv) */
-static void dam_front_plot(void) {
-    FILE *f = fopen("build/accuracy/dam_break_fronts.csv", "r");
-    if (!f) { perror("build/accuracy/dam_break_fronts.csv"); return; }
-    static double T[128], Z[8][128];
-    char line[1024];
-    int n = 0;
-    if (!fgets(line, sizeof line, f)) { fclose(f); return; }
-    while (n < 128 && fgets(line, sizeof line, f)) {
-        char *p = line;
-        T[n] = strtod(p, &p);
-        for (int k = 0; k < 7; k++) {
-            if (*p == ',') p++;
-            char *q;
-            Z[k][n] = strtod(p, &q);
-            if (q == p) Z[k][n] = NAN;
-            p = q;
-        }
-        n++;
-    }
-    fclose(f);
-    /* the data at its own points (every T of the file, inside the plot) */
-    double mT[64], mZ[64];
-    int mn = mm_load(getenv("MM_DATA") ? getenv("MM_DATA") : "validation/data/martin_moyce_1952.csv", mT, mZ, 64);
-    vseries s[7] = {{mT, mZ, mn > 0 ? mn : 0, 0x000000, 0, "MARTIN-MOYCE", 1},
-                    {T, Z[1], n, 0xfc9272, 0, "LIBMPM 12", 0},
-                    {T, Z[2], n, 0xef3b2c, 0, "LIBMPM 24", 0},
-                    {T, Z[3], n, 0x99000d, 0, "LIBMPM 48", 0},
-                    {T, Z[4], n, 0x9ecae1, 0, "TAICHI 12", 0},
-                    {T, Z[5], n, 0x4292c6, 0, "TAICHI 24", 0},
-                    {T, Z[6], n, 0x08306b, 0, "TAICHI 48", 0}};
-    png_lines("docs/accuracy/dam_break_front.png", "3 DAM BREAK: FRONT Z = X/A AGAINST T = T SQRT(2G/A)",
-              "T = T SQRT(2G/A)", "Z = X/A", s, 7, 0.0, 3.6, 0.5, 0.5, 5.0, 0.5);
-}
-
 /* res 12, 24, 48 of the test config (u[0..2]) and the peer (taichi rows) */
 static void dam_fronts_csv(run *u, int n) {
-    FILE *f = fopen("build/accuracy/dam_break_fronts.csv", "w");
-    if (!f) { perror("build/accuracy/dam_break_fronts.csv"); return; }
+    FILE *f = fopen("docs/accuracy/dam_break_fronts.csv", "w");
+    if (!f) { perror("docs/accuracy/dam_break_fronts.csv"); return; }
     const run *col[6] = {&u[0], &u[1], &u[2], NULL, NULL, NULL};
     for (int i = 0; i < n; i++)
         if (!strcmp(u[i].code, "taichi"))
@@ -368,54 +266,6 @@ static void control_line(const char *what, const char *band, vres (*f)(vcfg), in
     } while (0)
 #define L(...) {__VA_ARGS__}
 
-/* --replot: redraw the PNGs under docs/accuracy from the CSVs under build/accuracy (no runs) */
-static const char *PN[6] = {"free_fall", "hydrostatic", "dam_break", "bar", "sand", "disks"};
-static const char *PT[6] = {"1 FREE FALL: REL. ERROR VS CLOSED FORM", "2 HYDROSTATIC COLUMN: BASE PRESSURE ERROR",
-                            "", "4 ELASTIC BAR: PERIOD ERROR VS 4L/C",
-                            "5 SAND: |ANGLE OF REPOSE - FRICTION ANGLE|", "6 COLLIDING DISKS: MOMENTUM DRIFT"};
-static const char *PY[6] = {"REL. ERROR", "REL. ERROR OF P_BASE", "", "REL. ERROR OF PERIOD",
-                            "ERROR (DEGREES)", "MAX |P| / |P_DISK|"};
-static int replot(void) {
-    static run u[64];
-    static char sweeps[64][8], codes[64][8];
-    for (int p = 0; p < 6; p++) {
-        char path[256], line[1024];
-        snprintf(path, sizeof path, "build/accuracy/%s.csv", PN[p]);
-        FILE *f = fopen(path, "r");
-        if (!f) { perror(path); continue; }
-        int n = 0;
-        if (!fgets(line, sizeof line, f)) { fclose(f); continue; }
-        while (n < 64 && fgets(line, sizeof line, f)) {
-            /* problem,sweep,res,cfl,ppc,threads,ok,value,exact,err,a0,a1,a2,a3,wall_median,wall_min,wall_max,
-             * substeps,particles,code,... */
-            char *tok[24];
-            int k = 0;
-            for (char *t = strtok(line, ","); t && k < 24; t = strtok(NULL, ",")) tok[k++] = t;
-            if (k < 15) continue;
-            memset(&u[n], 0, sizeof u[n]);
-            snprintf(sweeps[n], sizeof sweeps[n], "%s", tok[1]);
-            snprintf(codes[n], sizeof codes[n], "%s", k > 19 ? tok[19] : "libmpm");
-            u[n].sweep = sweeps[n];
-            u[n].code = codes[n];
-            u[n].c.res = atoi(tok[2]);
-            u[n].cfl = strtod(tok[3], NULL);
-            u[n].ppc = strtod(tok[4], NULL);
-            u[n].err = strtod(tok[9], NULL);
-            for (int q = 0; q < 4; q++) u[n].r.aux[q] = strtod(tok[10 + q], NULL);
-            u[n].wall_med = strtod(tok[14], NULL);
-            n++;
-        }
-        fclose(f);
-        if (p == 2) {
-            dam_plots(u, n);
-            dam_front_plot();
-        } else
-            plot(PN[p], PT[p], PY[p], u, n);
-        fprintf(stderr, "replotted %s (%d runs)\n", PN[p], n);
-    }
-    return 0;
-}
-
 int main(int argc, char **argv) {
     if (getenv("REPEATS")) REPEATS = atoi(getenv("REPEATS"));
     if (REPEATS < 1 || REPEATS > 15) REPEATS = 3;
@@ -423,7 +273,6 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bench_accuracy: REPEATS=%d: issue 5 asks for the median of at least 3 runs; these timings are not that\n",
                 REPEATS);
     if (getenv("VAL_THREADS")) THREADS = atoi(getenv("VAL_THREADS"));
-    if (argc > 1 && !strcmp(argv[1], "--replot")) return replot();
     const char *only = argc > 1 ? argv[1] : NULL;
     mkdir("build", 0777); mkdir("build/accuracy", 0777); mkdir("docs", 0777); mkdir("docs/accuracy", 0777);
     tables = fopen(only ? "build/accuracy/tables_partial.md" : "docs/accuracy/tables.md", "w");
@@ -438,7 +287,6 @@ int main(int argc, char **argv) {
         n = 0;
         SWEEP(u, n, "free_fall", p1_free_fall, 64, 0.5f, 4, L(32, 64, 128), L(0.2f, 0.35f, 0.7f, 0.9f), L(2, 9), V_REAL);
         write_csv("free_fall", u, n, "aux0,aux1,aux2,aux3");
-        plot("free_fall", "1 FREE FALL: REL. ERROR VS CLOSED FORM", "REL. ERROR", u, n);
         table("1. Free fall (relative error of the displacement vs the discrete closed form)", "rel. error", u, n, "dy (m)", -1);
         control_line("gravity off", "<= 1e-5", p1_free_fall, 64, 4, u[1].err);
     }
@@ -447,7 +295,6 @@ int main(int argc, char **argv) {
         n = 0;
         SWEEP(u, n, "hydrostatic", p2_hydrostatic, 20, 0.5f, 4, L(10, 20, 40, 80), L(0.25f, 0.75f, 0.9f), L(2, 9), V_REAL);
         write_csv("hydrostatic", u, n, "profile_rms,aux1,aux2,aux3");
-        plot("hydrostatic", "2 HYDROSTATIC COLUMN: BASE PRESSURE ERROR", "REL. ERROR OF P_BASE", u, n);
         table("2. Hydrostatic column (relative error of the base pressure vs rho g H; profile rms per particle)",
               "rel. error", u, n, "profile rms", 0);
         fprintf(tables, "\nObserved order of the base-pressure error (resolution sweep):");
@@ -481,8 +328,6 @@ int main(int argc, char **argv) {
         }
         write_csv("dam_break", u, n, "slope,diff_vs_finest_same_code,best_shift,err_after_shift");
         dam_fronts_csv(u, n);
-        dam_plots(u, n);
-        dam_front_plot();
         PARETO2 = 1;
         table("3. Dam break (error: max |Z - Z_data|/Z_data against Martin & Moyce over T in [1,3.5]; next column: "
               "max |Z - Z_48|/Z_48 against the 48-cell run of the same code and start; Pareto: over all libmpm runs "
@@ -569,7 +414,6 @@ int main(int argc, char **argv) {
         n = 0;
         SWEEP(u, n, "bar", p4_bar, 64, 0.5f, 4, L(16, 32, 64, 128), L(0.25f, 0.75f, 0.9f), L(1, 9), V_REAL);
         write_csv("bar", u, n, "decay_per_period,aux1,aux2,aux3");
-        plot("bar", "4 ELASTIC BAR: PERIOD ERROR VS 4L/C", "REL. ERROR OF PERIOD", u, n);
         table("4. Elastic bar, fixed-free (relative period error vs 4L/c; amplitude decay per period)", "rel. error", u, n,
               "decay/period", 0);
         vres j = p4_bar(val_cfg(64, 0.5f, 4, THREADS, V_ALT1));
@@ -582,7 +426,6 @@ int main(int argc, char **argv) {
         n = 0;
         SWEEP(u, n, "sand", p5_sand, 128, 0.5f, 4, L(64, 128, 192), L(0.3f, 0.8f), L(9), V_REAL);
         write_csv("sand", u, n, "friction_angle,left_flank,right_flank,aux3");
-        plot("sand", "5 SAND: |ANGLE OF REPOSE - FRICTION ANGLE|", "ERROR (DEGREES)", u, n);
         table("5. Sand pile, slow pour (|slope angle - friction angle|, degrees; next column: the angle)", "error (deg)", u, n,
               "angle (deg)", -1);
         vres cpl = p5_sand(val_cfg(128, 0.5f, 4, THREADS, V_ALT1));
@@ -596,12 +439,12 @@ int main(int argc, char **argv) {
         n = 0;
         SWEEP(u, n, "disks", p6_disks, 64, 0.5f, 4, L(32, 64, 128), L(0.25f, 0.75f, 0.9f), L(2, 9), V_REAL);
         write_csv("disks", u, n, "ke_after_over_before,aux1,ke_min_over_before,aux3");
-        plot("disks", "6 COLLIDING DISKS: MOMENTUM DRIFT", "MAX |P| / |P_DISK|", u, n);
         table("6. Colliding jelly disks (max |total momentum| / one disk's momentum; KE after / before)", "momentum drift", u, n,
               "KE after/before", 0);
         control_line("gravity on", "none yet (sweep only; a band of 1e-5 would separate the two)", p6_disks, 64, 4, u[1].err);
     }
     fclose(tables);
-    fprintf(stderr, "wrote build/accuracy/*.csv, docs/accuracy/*.png, docs/accuracy/tables.md\n");
+    fprintf(stderr, "wrote docs/accuracy/*.csv and %s (make plots draws docs/accuracy/*.png)\n",
+            only ? "build/accuracy/tables_partial.md" : "docs/accuracy/tables.md");
     return 0;
 }

@@ -64,18 +64,4 @@ extern int dam_peer_stride; /* investigation only (default 1): measure every k-t
 int mm_load(const char *path, double *T, double *Z, int max);
 double mm_interp(const double *T, const double *Z, int n, double t);
 
-/* png.c: log-log scatter plots */
-typedef struct vseries {
-    const double *x, *y;
-    int n;
-    unsigned rgb;      /* 0xRRGGBB */
-    int pareto;        /* draw the Pareto front (lower-left envelope) as a line */
-    const char *label;
-    int style;         /* png_lines: 0 line with dots, 1 open markers only, 2 dashed line */
-} vseries;
-int png_loglog(const char *path, const char *title, const char *xlab, const char *ylab, const vseries *s, int ns);
-/* linear axes [x0, x1] x [y0, y1], ticks every xt and yt */
-int png_lines(const char *path, const char *title, const char *xlab, const char *ylab, const vseries *s, int ns,
-              double x0, double x1, double xt, double y0, double y1, double yt);
-
 #endif

@@ -1,6 +1,6 @@
-# Validation suite (issue 5): make test-accuracy, make bench-accuracy.
-# Included by the root Makefile (CC, WARN, BUILD, LIB_A, INCLUDE come from there).
-VAL_SRC    := validation/problems.c validation/png.c
+# Validation suite (issue 5): make test-accuracy, make bench-accuracy, make plots.
+# Included by the root Makefile (CC, WARN, BUILD, LIB_A, INCLUDE, VENV, PY come from there).
+VAL_SRC    := validation/problems.c
 VAL_HDR    := validation/val.h
 VAL_CFLAGS := $(WARN) -O2 -fopenmp -I$(INCLUDE)
 VAL_LIBS   := -fopenmp -lm
@@ -8,7 +8,7 @@ VAL_LIBS   := -fopenmp -lm
 # threads pathologically slow; the passive wait policy keeps timings sane.
 VAL_ENV    := OMP_WAIT_POLICY=passive
 
-.PHONY: test-accuracy bench-accuracy
+.PHONY: test-accuracy bench-accuracy plots
 $(BUILD)/test_accuracy: validation/test_accuracy.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
 	$(CC) $(VAL_CFLAGS) validation/test_accuracy.c $(VAL_SRC) $(LIB_A) $(VAL_LIBS) -o $@
 $(BUILD)/bench_accuracy: validation/bench_accuracy.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
@@ -19,11 +19,16 @@ $(BUILD)/val_explore: validation/explore.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
 test-accuracy: $(BUILD)/test_accuracy
 	$(VAL_ENV) $(BUILD)/test_accuracy
 
-# the full sweeps; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem.
+# The plots docs/accuracy/*.png, drawn by matplotlib (project venv) from the CSVs
+# docs/accuracy/*.csv that bench-accuracy writes; no runs. `make plots ONLY=bar`: one problem.
+plots: $(VENV)/.ok
+	$(PY) validation/plot.py $(ONLY)
+
+# the full sweeps, then the plots; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem.
 # The dam break runs its Taichi peer (bench/peers.py --dam-break) in the same run when
 # build/peers-venv has Taichi (make bench-peers installs it); otherwise it says so and runs without.
 PEER_VENV_PY := $(BUILD)/peers-venv/bin/python
-bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore
+bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore $(VENV)/.ok
 	@mkdir -p $(BUILD)/accuracy docs/accuracy
 	@peer=""; \
 	if [ -z "$(ONLY)" ] || [ "$(ONLY)" = dam_break ]; then \
@@ -32,4 +37,5 @@ bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore
 	fi; \
 	echo "PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)"; \
 	PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)
+	$(PY) validation/plot.py $(ONLY)
 	@if [ -z "$(ONLY)" ]; then cat validation/ACCURACY.in.md docs/accuracy/tables.md > docs/ACCURACY.md && echo "wrote docs/ACCURACY.md"; fi
