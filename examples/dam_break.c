@@ -1,5 +1,9 @@
 /* Dam break: a water column released against a sand pile, with a rock step.
- * Writes PNG frames a person can look at:  build/dam_break [out_dir] [frames]
+ * Writes frames a person can look at:  build/dam_break [out_dir] [frames]
+ * (default build/dam_break_frames/frame_NNN.ppm, every 10th of 90 frames). PPM needs
+ * no encoder; most image viewers open it, and the project venv's Pillow (installed
+ * with matplotlib) makes a PNG:
+ *   .venv/bin/python -c "from PIL import Image; Image.open('build/dam_break_frames/frame_090.ppm').save('dam.png')"
  * Uses only the public header. */
 #include "mpm.h"
 
@@ -7,70 +11,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- a minimal PNG writer: stored (uncompressed) deflate blocks ---------------- */
+/* ---- binary PPM (P6): a text header, then the RGB bytes as they are ------------ */
 
-static unsigned long crc_table[256];
-static void crc_init(void) {
-    for (unsigned n = 0; n < 256; n++) {
-        unsigned long c = n;
-        for (int k = 0; k < 8; k++) c = (c & 1) ? 0xEDB88320UL ^ (c >> 1) : c >> 1;
-        crc_table[n] = c;
-    }
-}
-static unsigned long crc(unsigned long c, const unsigned char *b, size_t n) {
-    c ^= 0xFFFFFFFFUL;
-    for (size_t i = 0; i < n; i++) c = crc_table[(c ^ b[i]) & 0xFF] ^ (c >> 8);
-    return c ^ 0xFFFFFFFFUL;
-}
-static void be32(unsigned char *p, unsigned long v) {
-    p[0] = (unsigned char)(v >> 24); p[1] = (unsigned char)(v >> 16);
-    p[2] = (unsigned char)(v >> 8); p[3] = (unsigned char)v;
-}
-static void chunk(FILE *f, const char *type, const unsigned char *data, size_t n) {
-    unsigned char h[8];
-    be32(h, (unsigned long)n);
-    memcpy(h + 4, type, 4);
-    fwrite(h, 1, 8, f);
-    if (n) fwrite(data, 1, n, f);
-    unsigned long c = crc(crc(0, (const unsigned char *)type, 4), data, n);
-    be32(h, c);
-    fwrite(h, 1, 4, f);
-}
-static int write_png(const char *path, const unsigned char *rgb, int w, int h) {
+static int write_ppm(const char *path, const unsigned char *rgb, int w, int h) {
     FILE *f = fopen(path, "wb");
     if (!f) return -1;
-    static const unsigned char sig[8] = {137, 80, 78, 71, 13, 10, 26, 10};
-    fwrite(sig, 1, 8, f);
-    unsigned char ihdr[13];
-    be32(ihdr, (unsigned long)w);
-    be32(ihdr + 4, (unsigned long)h);
-    ihdr[8] = 8; ihdr[9] = 2; ihdr[10] = ihdr[11] = ihdr[12] = 0;
-    chunk(f, "IHDR", ihdr, 13);
-    size_t raw_n = (size_t)h * (3 * (size_t)w + 1), nblocks = (raw_n + 65534) / 65535;
-    unsigned char *z = malloc(2 + raw_n + 5 * nblocks + 4), *raw = malloc(raw_n);
-    if (!z || !raw) { fclose(f); free(z); free(raw); return -1; }
-    for (int y = 0; y < h; y++) {
-        raw[(size_t)y * (3 * (size_t)w + 1)] = 0;
-        memcpy(raw + (size_t)y * (3 * (size_t)w + 1) + 1, rgb + (size_t)y * 3 * (size_t)w, 3 * (size_t)w);
-    }
-    size_t o = 0;
-    z[o++] = 0x78; z[o++] = 0x01;
-    unsigned long a = 1, b = 0;
-    for (size_t i = 0; i < raw_n; i++) { a = (a + raw[i]) % 65521; b = (b + a) % 65521; }
-    for (size_t p = 0; p < raw_n; p += 65535) {
-        size_t n = raw_n - p < 65535 ? raw_n - p : 65535;
-        z[o++] = p + n == raw_n;
-        z[o++] = (unsigned char)n; z[o++] = (unsigned char)(n >> 8);
-        z[o++] = (unsigned char)~n; z[o++] = (unsigned char)(~n >> 8);
-        memcpy(z + o, raw + p, n);
-        o += n;
-    }
-    be32(z + o, (b << 16) | a);
-    o += 4;
-    chunk(f, "IDAT", z, o);
-    chunk(f, "IEND", NULL, 0);
-    free(z); free(raw);
-    return fclose(f);
+    int ok = fprintf(f, "P6\n%d %d\n255\n", w, h) > 0 && fwrite(rgb, 3, (size_t)w * h, f) == (size_t)w * h;
+    return fclose(f) == 0 && ok ? 0 : -1;
 }
 
 /* ---- the scene -------------------------------------------------------------------- */
@@ -116,7 +63,6 @@ static void render(mpmWorld *w, unsigned char *img, float *pos, uint8_t *mat, ui
 int main(int argc, char **argv) {
     const char *out = argc > 1 ? argv[1] : "build/dam_break_frames";
     int frames = argc > 2 ? atoi(argv[2]) : 90;
-    crc_init();
 
     mpmWorldDef def = mpm_world_default();
     def.grid_width = GW;
@@ -150,8 +96,11 @@ int main(int argc, char **argv) {
     for (int f = 0; f <= frames; f++) {
         if (f % 10 == 0) {
             render(w, img, pos, mat, solid, cap);
-            snprintf(path, sizeof path, "%s/frame_%03d.png", out, f);
-            write_png(path, img, GW * SCALE, GH * SCALE);
+            snprintf(path, sizeof path, "%s/frame_%03d.ppm", out, f);
+            if (write_ppm(path, img, GW * SCALE, GH * SCALE) != 0) {
+                perror(path);
+                return 1;
+            }
             mpmStats s;
             mpm_world_get_stats(w, &s);
             printf("t=%.2f s  substeps/frame %d  max speed %.2f m/s  -> %s\n", s.time, s.substeps, s.max_speed, path);
