@@ -66,7 +66,8 @@ install: lib
 # clang, libclang-rt-14-dev, libomp-dev: the libFuzzer targets (fuzz/fuzz.mk; libFuzzer
 # and the sanitizer runtimes are in libclang-rt-14-dev on Debian 12, which clang only
 # recommends; libomp for clang's -fopenmp). valgrind: `make valgrind`.
-DEB_PKGS := check pkg-config libsdl2-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
+# libsdl2-image-dev: the game's PNG screenshots (IMG_SavePNG).
+DEB_PKGS := check pkg-config libsdl2-dev libsdl2-image-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
 deps: $(VENV)/.ok deps-check
 deps-check:
 	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -75,10 +76,11 @@ deps-check:
 	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
 	fi
-$(VENV)/.ok: bindings/requirements-dev.txt
+# validation/requirements.txt: matplotlib for the accuracy plots (make plots)
+$(VENV)/.ok: bindings/requirements-dev.txt validation/requirements.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -r bindings/requirements-dev.txt
+	$(PY) -m pip install -q -r bindings/requirements-dev.txt -r validation/requirements.txt
 	touch $@
 
 # ---- C tests (Check) ------------------------------------------------------
