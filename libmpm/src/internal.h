@@ -141,9 +141,8 @@ void mpm__refresh_stats(mpmWorld *w);
  * 64-byte line of a 4 KiB page. Allocated one by one, large arrays come from
  * mmap and all start at the same page offset: element i of the ~30 arrays a
  * particle pass or the sort's gather streams then falls in one L1 set (12
- * ways), and loads alias stores 4 KiB apart. That made the sort's gather 3x
- * slower (8192 particles, capacity 65536, one thread: 176-204 against 56-59
- * us per sort). mpm__lanes_take with base NULL only counts, so that a first
+ * ways), and loads alias stores 4 KiB apart, which slows the sort's gather
+ * severalfold. mpm__lanes_take with base NULL only counts, so that a first
  * pass sizes the block. */
 typedef struct mpmLanes {
     char *base; /* page-aligned block, or NULL: count only */

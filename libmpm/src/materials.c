@@ -210,15 +210,15 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
          * linear equation of state of weakly compressible SPH (the Tait/Cole
          * form B ((rho/rho0)^gamma - 1) with gamma = 1; Monaghan 1994, J. Comput.
          * Phys. 110, 399-406).
-         * Why not the previous K J (J - 1) (energy K/2 (J - 1)^2): its pressure
-         * K (1 - J) stays below K and its energy below K/2 as J -> 0, so a hard
-         * impact could crush water to J = 0 (docs/RELIABILITY.md, finding 2);
-         * here psi -> infinity as J -> 0, so no finite kinetic energy can.
+         * Why not K J (J - 1) (energy K/2 (J - 1)^2): its pressure K (1 - J)
+         * stays below K and its energy below K/2 as J -> 0, so a hard impact
+         * can crush water to J = 0; here psi -> infinity as J -> 0, so no
+         * finite kinetic energy can.
          * Why not Tait with gamma = 7: its sound speed grows as J^-3, and soft
          * water (TaiCro's, c = 1.2 m/s) sits at J ~ 0.6 at the bottom of a pool,
          * where that is 4.6 times the substeps.
          * Tension: the tensile Cauchy stress K (1 - 1/J) stays below K as
-         * J -> infinity (the old one grew as K (J - 1)); water holds little
+         * J -> infinity (K J (J - 1)'s grows as K (J - 1)); water holds little
          * tension, and a bounded one keeps stretched spray from snapping back.
          * Viscosity adds the deviatoric Kirchhoff stress J eta (C + C^T - tr C I),
          * with C (the MLS affine matrix) standing in for the velocity gradient. */
@@ -328,13 +328,12 @@ void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
  *     c^2 = (dp/dJ) / (drho/dJ) = (J dtau/dJ - tau) / rho0.
  * The first term is the stiffness of tau itself, the second the geometric one
  * (the current density rho0/J). For tau = K (J - 1) this is K J - K (J - 1) = K
- * for every J: c = sqrt(K/rho0) exactly, the cached wave speed. (The previous
- * tau = K J (J - 1) had c = J sqrt(K/rho0), vanishing as J -> 0; the controller
- * used sqrt(d tau/dJ / rho0) = sqrt(K (2J - 1)/rho0) for J > 1.)
+ * for every J: c = sqrt(K/rho0) exactly, the cached wave speed (tau = K J (J - 1)
+ * would have c = J sqrt(K/rho0), vanishing as J -> 0).
  *
  * The c returned is the larger of that wave speed and cfl times the stability
  * speed c_s, so that every cfl <= 1 keeps the substep inside the explicit limit
- * dt < dx / c_s, which is below the P-wave CFL 1 (bug A, docs/RELIABILITY.md):
+ * dt < dx / c_s, which is below the P-wave CFL 1:
  * with lumped grid mass the highest frequency of the whole system is at most the
  * highest frequency of one particle on its own 3x3 nodes (the element eigenvalue
  * bound: sparse particles, spray, are the worst case). For one particle the APIC

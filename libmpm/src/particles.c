@@ -402,13 +402,12 @@ int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
 
 void mpm__refresh_stats(mpmWorld *w) {
     const mpmParticles *p = &w->p;
-    /* In double: a finite float speed above ~1.8e19 m/s squares to Inf in float
-     * (found by fuzz/fuzz_api.c), and the stats must stay finite. The sums run
-     * in particle order (the same for any thread count), so this loop stays
-     * serial: it runs once per step, and the per-material lookups are hoisted
-     * and the extremes are selects (fmaxf/fminf are libm calls without
-     * -ffinite-math-only; NaN is skipped by both) so it costs a few cycles a
-     * particle (it took 2.6 % of a game frame before). */
+    /* In double: a finite float speed above ~1.8e19 m/s squares to Inf in
+     * float, and the stats must stay finite. The sums run in particle order
+     * (the same for any thread count), so this loop stays serial: it runs once
+     * per step, with the per-material lookups hoisted and the extremes as
+     * selects (fmaxf/fminf are libm calls without -ffinite-math-only; NaN is
+     * skipped by both), a few cycles a particle. */
     double dens[MPM_MAX_MATERIALS];
     mpmModel model[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) {

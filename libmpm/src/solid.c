@@ -161,7 +161,7 @@ int mpm_solid_get(const mpmWorld *cw, float x, float y) {
     /* The same cell mapping as mpm__cell_solid (in double): in float, a point just
      * below a cell edge (y = 0.26f with dx = 0.01) can round up into the next
      * cell, and a particle the step keeps out of a solid cell would be reported
-     * inside it (found by the soak in tests/stress/soak.c). */
+     * inside it. */
     int cx = (int)((double)x * (double)w->inv_dx), cy = (int)((double)y * (double)w->inv_dx);
     if (cx >= w->nx) cx = w->nx - 1;
     if (cy >= w->ny) cy = w->ny - 1;

@@ -71,11 +71,9 @@ static int world_threads(const mpmWorld *w) { return w->def.threads > 0 ? w->def
  * (tens of microseconds) a yield, so that a waiter does not hold the core
  * that the thread it waits for needs (more threads than cores, a busy
  * machine). With OMP_WAIT_POLICY=passive (nap set: waiting threads should
- * not use the processor) a 20 us sleep instead: on 2 cores busy with 12
- * other processes, level 12 of the game stepped in 36-49 ms per frame so,
- * 80-88 ms with yields (each yield hands the core to another process for
- * its whole time slice) and 67-82 ms with GNU OpenMP's own barrier. On an
- * idle machine yielding reacts sooner: napping measured 1.4-2.5 % slower. */
+ * not use the processor) a 20 us sleep instead: on an oversubscribed machine
+ * a yield hands the core to another process for its whole time slice, a
+ * short sleep does not; on an idle machine a yield reacts sooner. */
 static inline void mpm__spin(int *rounds, int nap) {
     if (++*rounds > 1024) {
         if (nap) MPM_NAP();
@@ -372,10 +370,10 @@ static void split_runs(const double *cost, int n, int T, int *first) {
     first[T] = n;
 }
 
-/* A particle's cost by model, relative to an inviscid fluid's (one-thread ns
- * per particle-substep, 8192 particles, 2026-12-15: water 31.8, jelly 31.4,
- * snow 35.4, sand 48.0; a viscous fluid takes the scalar stress). The sort
- * sums it per block into base_occ. */
+/* A particle's cost by model, relative to an inviscid fluid's: sand's SVD,
+ * logarithms and return mapping make it about 1.5, snow's hardening about
+ * 1.1, and a viscous fluid takes the scalar stress. The sort sums it per
+ * block into base_occ; partition corrects it by each thread's measured rate. */
 static float model_cost(const mpmMaterialDef *md) {
     return md->model == MPM_MODEL_SAND ? 1.5f : md->model == MPM_MODEL_SNOW ? 1.1f
          : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5f : 1.0f;
@@ -388,7 +386,7 @@ static float model_cost(const mpmMaterialDef *md) {
  * region of the domain in every phase and substep: the particles, tiles and
  * grid nodes it touches stay in its own core's cache (with dynamic schedules
  * they migrated between cores every stage, and the scatter barely gained from
- * a second thread; a split of its own per phase measured no faster). A block's cost is its particles
+ * a second thread). A block's cost is its particles
  * weighted by model, times the time per unit of that cost its last owner
  * measured in the scatter and particle pass: the split follows the measured
  * load (splashes take the wall test, resting sand is cheap, a shared machine
@@ -771,7 +769,7 @@ MPM_INLINE void batch_stencil(const mpmWorld *w, int i0, int n, int ox, int oy, 
 /* 1 if every lane of the batch holds the same material. */
 MPM_INLINE int batch_one_material(const Batch *b, int n) {
 #if MPM_BATCH == 16
-    if (n == MPM_BATCH) { /* the 16 ids as two words: the byte loop took 4 % of a water substep */
+    if (n == MPM_BATCH) { /* the 16 ids as two words, not a byte loop */
         const uint64_t one = UINT64_C(0x0101010101010101) * b->mat[0];
         uint64_t lo, hi;
         memcpy(&lo, b->mat, 8);
@@ -1244,11 +1242,9 @@ static void extremes_speeds(const mpmWorld *w, const Extremes *e, float *vmax, f
  * 4-lane load (the fourth node is read and discarded; gvx/gvy have padding
  * for it), the sums run across q, and 4x4 transposes turn 4 lanes' rows into
  * the per-q arrays the batch loop reads. Reading the stencil across the
- * batch instead compiles to 18 gathers per 8 particles. A gather cost about
- * 27 cycles on session 7's CPU (a Skylake-SP guest), the cost the Gather
- * Data Sampling microcode mitigation of 2023 gives Skylake to Tiger Lake
- * CPUs, and water128 ran 1.56x slower with them (paired A/B, build/pair;
- * bench/README.md). */
+ * batch instead compiles to 18 gathers per 8 particles, and a gather is
+ * slow on CPUs with the Gather Data Sampling microcode mitigation (Skylake
+ * to Tiger Lake). */
 typedef struct Columns {
     float sx[3][MPM_BATCH], sy[3][MPM_BATCH], ux[3][MPM_BATCH], uy[3][MPM_BATCH];
 } Columns;
@@ -1411,7 +1407,7 @@ MPM_INLINE int g2p_update_batch(mpmWorld *w, const MatTable *t, int i0, int n, f
          * domain (gm cells), cannot become blocked: its cell is free, and so
          * is the float rounding the API reports. Range tests on the current
          * cell: the new position is never converted to int, so a huge velocity
-         * cannot overflow the conversion (a fuzz finding); NaN fails every test
+         * cannot overflow the conversion; NaN fails every test
          * and takes the slow path, as does any position close to a cell edge. */
         double x = X[l], y = Y[l], nxp = x + ddt * V[0][l], nyp = y + ddt * V[1][l];
         double cx = (double)(int)(x * dinv), cy = (double)(int)(y * dinv);

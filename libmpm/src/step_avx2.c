@@ -1,8 +1,8 @@
 /* step.c compiled again for AVX2, for builds whose baseline lacks it (see
  * MPM_AVX2_VARIANT in internal.h): mpm_world_step runs this copy when the CPU
- * has AVX2. GCC only (its target pragma); otherwise this file is empty.
- * build/pair, water128, 1 thread: an SSE2 build ran 1.56x slower than the
- * same source built with -march=haswell (session 8, Skylake-SP host). */
+ * has AVX2, where the 8-lane scatter and the vectorised batch loops are much
+ * faster than SSE2's. GCC only (its target pragma); otherwise this file is
+ * empty. */
 #include "isa.h"
 #ifdef MPM_AVX2_VARIANT
 #pragma GCC target("avx2")
