@@ -1,4 +1,4 @@
-/* libmpm benchmark (issue 6), through the public API only.
+/* libmpm benchmark, through the public API only.
  *
  *   build/bench [-r runs] [-t t1,t2,...] [-s scene,...] [-l level] [-o out.csv] [-p]
  *
@@ -32,6 +32,7 @@
  */
 #define _GNU_SOURCE /* clock_gettime; sched_setaffinity for -p */
 #include "mpm.h"
+#include "play.h" /* the game scene: game/level.h, game/play.h */
 
 #ifdef __linux__
 #include <sched.h>
@@ -135,88 +136,23 @@ static int build_mixed(mpmWorld **out, int threads, const char *level) {
     return 12000;
 }
 
-/* The game: a TaiCro level file ("map:" then 54 rows of 96 characters; '#' rock,
- * '.' dirt, '=' pipe are solid; 'w' water, 'p' poison, 's' sand become 4
- * particles per cell of the 2x2 cells a character covers), with the game's
- * world settings (game/play.h): 192x108 cells of 1 cm, gravity 60 cells/s^2,
- * wave speed 110 cells/s, CFL 0.5, friction 0.2. */
-#define LVL_W 96
-#define LVL_H 54
-static int build_game(mpmWorld **out, int threads, const char *level) {
-    FILE *f = fopen(level, "r");
-    if (!f) return -1;
-    char map[LVL_H][LVL_W + 1];
-    memset(map, ' ', sizeof map);
-    char line[1024];
-    int in_map = 0, rows = 0;
-    while (fgets(line, sizeof line, f) && rows < LVL_H) {
-        if (!in_map) {
-            in_map = strncmp(line, "map:", 4) == 0;
-            continue;
-        }
-        size_t k = strcspn(line, "\r\n");
-        for (size_t c = 0; c < LVL_W; c++) map[rows][c] = c < k ? line[c] : ' ';
-        rows++;
+/* The game: a TaiCro level read by the game's own loader (game/level.c) and
+ * turned into the world the game starts it with (play_world_create, game/play.c:
+ * the game's grid, gravity, CFL number, wall friction, materials, terrain and
+ * particles), so the scene follows the game when either changes. */
+static int build_game(mpmWorld **out, int threads, const char *path) {
+    Level lvl;
+    char err[256];
+    uint32_t rng;
+    if (level_load(path, &lvl, err, sizeof err) != 0) {
+        fprintf(stderr, "bench: %s\n", err);
+        return -1;
     }
-    fclose(f);
-    if (rows < LVL_H) return -1;
-    const int W = 2 * LVL_W, H = 2 * LVL_H;
-    const float dx = 0.01f, c = 110.0f * dx;
-    mpmWorldDef d = mpm_world_default();
-    d.grid_width = W;
-    d.grid_height = H;
-    d.cell_size = dx;
-    d.gravity[1] = -60.0f * dx;
-    d.cfl = 0.5f;
-    d.max_substep = 1.0f / 60.0f;
-    d.max_substeps = 200;
-    d.threads = threads;
-    d.boundary = MPM_BOUNDARY_SEPARATE;
-    d.friction = 0.2f;
-    d.capacity = 4 * W * H;
-    for (int i = 0; i < MPM_MAX_MATERIALS; i++) memset(&d.materials[i], 0, sizeof d.materials[i]);
-    d.materials[0] = mpm_material_water();
-    d.materials[0].bulk_modulus = 1000.0f * c * c;
-    d.materials[1] = mpm_material_sand();
-    d.materials[1].density = 1500.0f;
-    d.materials[1].youngs_modulus = 1500.0f * c * c * 1.3f * 0.4f / 0.7f;
-    d.materials[1].friction_angle = 35.0f;
-    d.materials[2] = d.materials[0]; /* poison */
-    mpmWorld *w = create(&d);
-    uint8_t *tags = calloc((size_t)W * H, 1);
-    float *xy[3];
-    int n[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++) xy[k] = malloc(sizeof(float) * 2 * 4 * (size_t)W * H);
-    uint32_t s = 0x2545F491u;
-    for (int r = 0; r < LVL_H; r++)
-        for (int col = 0; col < LVL_W; col++) {
-            char ch = map[r][col];
-            int tag = ch == '#' ? 1 : ch == '.' ? 2 : ch == '=' ? 3 : 0;
-            int mat = ch == 'w' ? 0 : ch == 's' ? 1 : ch == 'p' ? 2 : -1;
-            for (int sy = 0; sy < 2; sy++)
-                for (int sx = 0; sx < 2; sx++) {
-                    int gx = 2 * col + sx, gy = 2 * (LVL_H - 1 - r) + sy;
-                    if (gx <= 0 || gy <= 0 || gx >= W - 1 || gy >= H - 1) continue;
-                    tags[(size_t)gy * W + gx] = (uint8_t)tag;
-                    if (mat < 0) continue;
-                    for (int q = 0; q < 4; q++) {
-                        float fx = ((float)(q % 2) + 0.15f + 0.7f * rng_unit(&s)) * 0.5f;
-                        float fy = ((float)(q / 2) + 0.15f + 0.7f * rng_unit(&s)) * 0.5f;
-                        xy[mat][2 * n[mat]] = ((float)gx + fx) * dx;
-                        xy[mat][2 * n[mat] + 1] = ((float)gy + fy) * dx;
-                        n[mat]++;
-                    }
-                }
-        }
-    check(mpm_solid_set_map(w, tags, (size_t)W * H), "mpm_solid_set_map", w);
-    int total = 0;
-    for (int k = 0; k < 3; k++) {
-        if (n[k]) total += check(mpm_particles_add(w, k, n[k], xy[k], NULL), "mpm_particles_add", w);
-        free(xy[k]);
+    if (play_world_create(&lvl, threads, out, &rng, err, sizeof err) != 0) {
+        fprintf(stderr, "bench: %s\n", err);
+        exit(1);
     }
-    free(tags);
-    *out = w;
-    return total;
+    return check(mpm_particles_count(*out, MPM_MASK_ALL), "mpm_particles_count", *out);
 }
 
 static const Scene scenes[] = {
@@ -448,7 +384,7 @@ int main(int argc, char **argv) {
     else fprintf(stderr, "bench: cannot write %s; table only\n", csv);
 
     double water128_s[MAX_THREADS] = {0};
-    /* what the issue-6 targets need, at the 2-thread entry of -t (if any) */
+    /* what the performance targets need, at the 2-thread entry of -t (if any) */
     int two = -1, one = -1;
     for (int k = 0; k < nthreads; k++) {
         if (threads[k] == 2 && two < 0) two = k;
@@ -497,8 +433,8 @@ int main(int argc, char **argv) {
         fflush(stdout);
     }
     if (two >= 0) {
-        /* the issue-6 targets, judged on this run's 2-thread medians */
-        printf("\nissue-6 targets, 2 threads (this run's medians):\n");
+        /* the performance targets, judged on this run's 2-thread medians */
+        printf("\nperformance targets, 2 threads (this run's medians):\n");
         int met = 0, all = 0;
         for (int q = 0; q < NSCENES; q++) {
             if (!t_have[q]) continue;

@@ -1,4 +1,4 @@
-# bench/bench.mk - the performance benchmark (issue 6), included by the root
+# bench/bench.mk - the performance benchmark, included by the root
 # Makefile, which defines CC, WARN, BUILD, LIB_A and INCLUDE.
 #
 #   make bench         build $(BUILD)/bench and run every scene at 1 and 2 threads;
@@ -21,9 +21,13 @@ PAIR       := $(BUILD)/pair
 
 .PHONY: bench bench-build bench-peers bench-pair
 
-$(BENCH): bench/bench.c $(LIB_A) $(INCLUDE)/mpm.h
+# The game scene builds its world with the game's own loader and world setup
+# (game/level.c, game/play.c; neither needs SDL).
+BENCH_GAME_SRC := game/level.c game/play.c
+
+$(BENCH): bench/bench.c $(BENCH_GAME_SRC) game/level.h game/play.h $(LIB_A) $(INCLUDE)/mpm.h
 	@mkdir -p $(BUILD)
-	$(CC) $(WARN) -O2 -fopenmp -I$(INCLUDE) bench/bench.c $(LIB_A) -fopenmp -lm -o $@
+	$(CC) $(WARN) -O2 -fopenmp -I$(INCLUDE) -Igame bench/bench.c $(BENCH_GAME_SRC) $(LIB_A) -fopenmp -lm -o $@
 
 bench-build: $(BENCH)
 

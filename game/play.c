@@ -68,11 +68,17 @@ static mpmMaterialDef game_sand(void)
     return m;
 }
 
+/* "what failed: status (the world's last error)" into dst; returns rc if it is a
+ * status (< 0), else -1. */
+static int lib_error(char *dst, size_t len, mpmWorld *world, const char *what, int rc)
+{
+    snprintf(dst, len, "%s failed: %s (%s)", what, mpm_status_string(rc), world ? mpm_world_last_error(world) : "");
+    return rc < 0 ? rc : -1;
+}
+
 static int fail_lib(Play *p, const char *what, int rc)
 {
-    snprintf(p->error, sizeof p->error, "%s failed: %s (%s)", what, mpm_status_string(rc),
-             p->world ? mpm_world_last_error(p->world) : "");
-    return rc < 0 ? rc : -1;
+    return lib_error(p->error, sizeof p->error, p->world, what, rc);
 }
 
 static int tag_of(char c)
@@ -99,10 +105,11 @@ void play_free(Play *p)
     memset(p, 0, sizeof *p);
 }
 
-/* Add particles for every map character c, 4 per cell on a jittered 2x2 sub-grid. */
-static int add_map_particles(Play *p, char c, int material, float *buf, int bufcap)
+/* Add particles for every map character c, 4 per cell on a jittered 2x2 sub-grid.
+ * Returns the number added, or < 0 with a message in err. */
+static int add_map_particles(const Level *L, mpmWorld *world, uint32_t *rng, char c, int material, float *buf,
+                             int bufcap, char *err, size_t errlen)
 {
-    const Level *L = p->lvl;
     int n = 0;
     for (int r = 0; r < LEVEL_H; r++)
         for (int col = 0; col < LEVEL_W; col++) {
@@ -115,10 +122,12 @@ static int add_map_particles(Play *p, char c, int material, float *buf, int bufc
                     if (gx <= 0 || gy <= 0 || gx >= SIM_W - 1 || gy >= SIM_H - 1)
                         continue; /* the border ring is always solid */
                     for (int k = 0; k < SIM_PER_CELL; k++) {
-                        float fx = (k % 2 + 0.15f + 0.7f * rng_unit(&p->rng)) * 0.5f;
-                        float fy = (k / 2 + 0.15f + 0.7f * rng_unit(&p->rng)) * 0.5f;
-                        if (n >= bufcap)
+                        float fx = (k % 2 + 0.15f + 0.7f * rng_unit(rng)) * 0.5f;
+                        float fy = (k / 2 + 0.15f + 0.7f * rng_unit(rng)) * 0.5f;
+                        if (n >= bufcap) {
+                            snprintf(err, errlen, "too many particles");
                             return -1;
+                        }
                         buf[2 * n] = (gx + fx) * SIM_DX;
                         buf[2 * n + 1] = (gy + fy) * SIM_DX;
                         n++;
@@ -127,8 +136,8 @@ static int add_map_particles(Play *p, char c, int material, float *buf, int bufc
         }
     if (n == 0)
         return 0;
-    int rc = mpm_particles_add(p->world, material, n, buf, NULL);
-    return rc < 0 ? fail_lib(p, "mpm_particles_add", rc) : n;
+    int rc = mpm_particles_add(world, material, n, buf, NULL);
+    return rc < 0 ? lib_error(err, errlen, world, "mpm_particles_add", rc) : n;
 }
 
 static void refresh_fields(Play *p)
@@ -145,15 +154,25 @@ static void refresh_fields(Play *p)
     }
 }
 
-int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
+/* Room for the map's particles, every spout's and 1024 to spare. */
+static int world_capacity(const Level *lvl)
 {
-    memset(p, 0, sizeof *p);
-    p->lvl = lvl;
-    p->rng = 0x2545F491u;
+    long spout_total = 0;
+    for (int i = 0; i < lvl->spout_count; i++)
+        spout_total += lvl->spouts[i].total;
+    long cap = (long)(lvl->count_water + lvl->count_sand + lvl->count_poison) * LEVEL_PARTICLES_PER_CHAR +
+               spout_total + 1024;
+    return (int)cap;
+}
+
+int play_world_create(const Level *lvl, int threads, mpmWorld **out, uint32_t *rng, char *err, size_t errlen)
+{
+    *out = NULL;
+    uint32_t seed = 0x2545F491u;
     for (const char *s = lvl->name; *s; s++)
-        p->rng = (p->rng ^ (uint32_t)(unsigned char)*s) * 16777619u;
-    if (!p->rng)
-        p->rng = 1;
+        seed = (seed ^ (uint32_t)(unsigned char)*s) * 16777619u;
+    if (!seed)
+        seed = 1;
 
     mpmWorldDef def = mpm_world_default();
     def.grid_width = SIM_W;
@@ -161,19 +180,14 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
     def.cell_size = SIM_DX;
     def.gravity[0] = 0.0f;
     def.gravity[1] = -SIM_GRAVITY_CELLS * SIM_DX;
-    long spout_total = 0;
-    for (int i = 0; i < lvl->spout_count; i++)
-        spout_total += lvl->spouts[i].total;
-    long cap = (long)(lvl->count_water + lvl->count_sand + lvl->count_poison) * LEVEL_PARTICLES_PER_CHAR +
-               spout_total + 1024;
-    def.capacity = (int)cap;
+    def.capacity = world_capacity(lvl);
     def.cfl = SIM_CFL;
     def.max_substep = FRAME_DT;
     def.max_substeps = 200;
-    def.threads = play_threads;
+    def.threads = threads;
     def.boundary = MPM_BOUNDARY_SEPARATE;
     def.friction = SIM_FRICTION;
-    def.seed = p->rng;
+    def.seed = seed;
     for (int i = 0; i < MPM_MAX_MATERIALS; i++) {
         memset(&def.materials[i], 0, sizeof def.materials[i]);
         def.materials[i].model = MPM_MODEL_NONE;
@@ -182,20 +196,63 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
     def.materials[MAT_SAND] = game_sand();
     def.materials[MAT_POISON] = game_poison();
 
-    int rc = mpm_world_create(&def, &p->world);
+    mpmWorld *world = NULL;
+    int rc = mpm_world_create(&def, &world);
     if (rc != MPM_OK) {
         char why[200] = "";
         mpm_world_def_check(&def, why, sizeof why);
         snprintf(err, errlen, "mpm_world_create failed: %s (%s)", mpm_status_string(rc), why);
-        p->world = NULL;
         return -1;
     }
+    size_t cells = (size_t)SIM_W * SIM_H;
+    uint8_t *tags = malloc(cells);
+    float *buf = malloc(sizeof(float) * 2 * (size_t)def.capacity);
+    if (!tags || !buf) {
+        snprintf(err, errlen, "out of memory");
+        rc = -1;
+    }
+
+    /* terrain */
+    if (rc == MPM_OK) {
+        for (int gy = 0; gy < SIM_H; gy++)
+            for (int gx = 0; gx < SIM_W; gx++) {
+                int r = LEVEL_H - 1 - gy / CELLS_PER_CHAR, c = gx / CELLS_PER_CHAR;
+                tags[(size_t)gy * SIM_W + gx] = (uint8_t)tag_of(lvl->map[r][c]);
+            }
+        rc = mpm_solid_set_map(world, tags, cells);
+        if (rc != MPM_OK)
+            lib_error(err, errlen, world, "mpm_solid_set_map", rc);
+    }
+
+    /* materials */
+    if (rc == MPM_OK &&
+        (add_map_particles(lvl, world, &seed, MAP_WATER, MAT_WATER, buf, def.capacity, err, errlen) < 0 ||
+         add_map_particles(lvl, world, &seed, MAP_SAND, MAT_SAND, buf, def.capacity, err, errlen) < 0 ||
+         add_map_particles(lvl, world, &seed, MAP_POISON, MAT_POISON, buf, def.capacity, err, errlen) < 0))
+        rc = -1;
+    free(tags);
+    free(buf);
+    if (rc != MPM_OK) {
+        mpm_world_destroy(world);
+        return -1;
+    }
+    *out = world;
+    *rng = seed;
+    return 0;
+}
+
+int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
+{
+    memset(p, 0, sizeof *p);
+    p->lvl = lvl;
+    if (play_world_create(lvl, play_threads, &p->world, &p->rng, err, errlen) != 0)
+        return -1;
     size_t cells = (size_t)SIM_W * SIM_H;
     p->mass_water = calloc(cells, sizeof(float));
     p->mass_poison = calloc(cells, sizeof(float));
     p->mass_sand = calloc(cells, sizeof(float));
     p->solid = calloc(cells, 1);
-    p->cap = def.capacity;
+    p->cap = world_capacity(lvl);
     p->pos = malloc(sizeof(float) * 2 * (size_t)p->cap);
     p->mat = malloc((size_t)p->cap);
     if (!p->mass_water || !p->mass_poison || !p->mass_sand || !p->solid || !p->pos || !p->mat) {
@@ -203,30 +260,7 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
         play_free(p);
         return -1;
     }
-
-    /* terrain */
-    for (int gy = 0; gy < SIM_H; gy++)
-        for (int gx = 0; gx < SIM_W; gx++) {
-            int r = LEVEL_H - 1 - gy / CELLS_PER_CHAR, c = gx / CELLS_PER_CHAR;
-            p->solid[(size_t)gy * SIM_W + gx] = (uint8_t)tag_of(lvl->map[r][c]);
-        }
-    rc = mpm_solid_set_map(p->world, p->solid, cells);
-    if (rc != MPM_OK) {
-        fail_lib(p, "mpm_solid_set_map", rc);
-        snprintf(err, errlen, "%s", p->error);
-        play_free(p);
-        return -1;
-    }
     mpm_solid_get_map(p->world, p->solid, cells);
-
-    /* materials */
-    if (add_map_particles(p, MAP_WATER, MAT_WATER, p->pos, p->cap) < 0 ||
-        add_map_particles(p, MAP_SAND, MAT_SAND, p->pos, p->cap) < 0 ||
-        add_map_particles(p, MAP_POISON, MAT_POISON, p->pos, p->cap) < 0) {
-        snprintf(err, errlen, "%s", p->error[0] ? p->error : "too many particles");
-        play_free(p);
-        return -1;
-    }
     p->dirty_x0 = 0;
     p->dirty_y0 = 0;
     p->dirty_x1 = SIM_W - 1;

@@ -89,6 +89,16 @@ typedef struct Play {
 /* OpenMP threads for worlds created from now on (0 = OpenMP's default). */
 void play_set_threads(int threads);
 
+/* The world lvl starts with, as the game plays it: SIM_W x SIM_H cells of SIM_DX,
+ * the gravity, CFL number, wall friction and materials above, the level's terrain
+ * (TAG_*), and 4 particles per cell of each water, sand and poison character,
+ * jittered by a generator seeded from the level's name. threads: OpenMP threads
+ * (0 = OpenMP's default). Returns 0 with the world in *out (the caller destroys
+ * it) and in *rng the generator's state after the particles, which the spouts go
+ * on with; or -1 with a message in err. play_init builds its world with it, and
+ * so does the benchmark's game scene (bench/bench.c). */
+int play_world_create(const Level *lvl, int threads, mpmWorld **out, uint32_t *rng, char *err, size_t errlen);
+
 /* Build the world for lvl (which must outlive the Play). Returns 0, or -1 with a
  * message in err. */
 int play_init(Play *p, const Level *lvl, char *err, size_t errlen);
