@@ -15,7 +15,7 @@ PY      := $(VENV)/bin/python
 # flags: a select such as `ok ? a / n : 1` may then compute a / n in every lane
 # (same results, bit for bit). Without it GCC 12 vectorises such loops only with
 # AVX-512 masks: for -march=haswell or plain x86-64 (the Python bindings) the
-# constitutive models, the F update and the G2P loop ran scalar.
+# constitutive models, the F update and the G2P loop would run scalar.
 WARN    := -std=c99 -Wall -Wextra -Wpedantic
 OPT     ?= -O3
 ARCH    ?= $(shell $(CC) -march=native -E -x c /dev/null >/dev/null 2>&1 && echo -march=native)

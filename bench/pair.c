@@ -16,8 +16,9 @@
  * builds timed in separate runs (as bench.c's runs are) differ by that drift
  * as much as by their code. Alternating frames puts both under the same spell
  * within milliseconds, which resolves differences of about half a per cent
- * in 20 rounds. Whichever runs first in a pair measured up to 0.5 % slower,
- * so compare both orders (A B, then B A) and take the geometric mean.
+ * in 20 rounds. The order within a pair can bias the ratio by about as much
+ * (the build that runs first tends to be slower), so compare both orders
+ * (A B, then B A) and take the geometric mean.
  * Linux/POSIX only (dlopen); not part of `make test`. */
 #define _POSIX_C_SOURCE 200809L
 #include "mpm.h"

@@ -1,6 +1,6 @@
 """Peer benchmarks in Taichi on the CPU.
 
-Performance (issue 6): the bench's water and mixed scenes,
+Performance: the bench's water and mixed scenes,
 
     python bench/peers.py --threads 2 [--csv build/bench_peers.csv]
 
@@ -11,7 +11,7 @@ Prints one line per scene (M particle-substeps/s, median of 3 runs) and appends
 the rows to the CSV. Taichi has no thread-count-independent scatter: it uses
 float atomics, so its results are not bit-reproducible across thread counts.
 
-Accuracy (issue 5): the dam break of validation/problems.c (p3_dam_break, a
+Accuracy: the dam break of validation/problems.c (p3_dam_break, a
 water column a wide and 2a tall against the left wall, Martin & Moyce 1952)
 with mpm88's scheme and settings,
 
@@ -240,7 +240,7 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--csv", default="build/bench_peers.csv")
     ap.add_argument("--compare", help="print libmpm/taichi ratios against this bench.csv and exit")
-    dam = ap.add_argument_group("dam break (issue 5)")
+    dam = ap.add_argument_group("dam break")
     dam.add_argument("--dam-break", action="store_true", help="run the dam-break peer instead of the performance scenes")
     dam.add_argument("--res", default="12,24,48", help="cells across the column width a")
     dam.add_argument("--out", default="build/accuracy/taichi", help="directory of the dumps")

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 7). Included by the root Makefile, which defines CC,
+# libFuzzer targets. Included by the root Makefile, which defines CC,
 # WARN, BUILD, LIB_SRC, INCLUDE and deps-check.
 #   make fuzz           build both targets and run each for FUZZ_TIME seconds (60);
 #                       part of `make test` (as test-fuzz). Reads the committed

@@ -1,5 +1,5 @@
 /* libFuzzer target: the TaiCro level loader (game/level.c, through its header
- * game/level.h), fed arbitrary bytes as a level file (issue 7).
+ * game/level.h), fed arbitrary bytes as a level file.
  *
  * Oracles (a violation traps; ASan and UBSan watch memory and undefined
  * behaviour, and the input buffer is exactly `size` bytes, not NUL-terminated,

@@ -1,4 +1,4 @@
-# TaiCro, the game (issue 4). Included by the root Makefile, which defines CC,
+# TaiCro, the game. Included by the root Makefile, which defines CC,
 # WARN, BUILD, LIB_A, INCLUDE and deps-check.
 #   make game         build $(BUILD)/taicro
 #   make play         build and run it in a window

@@ -1,4 +1,4 @@
-/* make bench-accuracy: the run-time-against-error sweeps of issue 5.
+/* make bench-accuracy: the run-time-against-error sweeps.
  * For every problem: a resolution sweep, a CFL sweep and a particles-per-cell
  * sweep; each configuration runs REPEATS times (median wall time, monotonic
  * clock, fixed thread count). Writes build/accuracy/<problem>.csv, plots
@@ -420,7 +420,7 @@ int main(int argc, char **argv) {
     if (getenv("REPEATS")) REPEATS = atoi(getenv("REPEATS"));
     if (REPEATS < 1 || REPEATS > 15) REPEATS = 3;
     if (REPEATS < 3)
-        fprintf(stderr, "bench_accuracy: REPEATS=%d: issue 5 asks for the median of at least 3 runs; these timings are not that\n",
+        fprintf(stderr, "bench_accuracy: REPEATS=%d: the tables report the median of at least 3 runs; these timings are not that\n",
                 REPEATS);
     if (getenv("VAL_THREADS")) THREADS = atoi(getenv("VAL_THREADS"));
     if (argc > 1 && !strcmp(argv[1], "--replot")) return replot();

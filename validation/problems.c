@@ -1,4 +1,4 @@
-/* The validation problems of issue 5, each through the public API (mpm.h)
+/* The validation problems, each through the public API (mpm.h)
  * only. See docs/ACCURACY.md for the definitions of the metrics. */
 #define _POSIX_C_SOURCE 199309L
 #include "val.h"

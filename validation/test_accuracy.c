@@ -1,5 +1,5 @@
 /* make test-accuracy: quick coarse versions of validation problems 1-5 with
- * the bands of issue 5, each with its negative control, which must FAIL the
+ * the bands of docs/ACCURACY.md, each with its negative control, which must FAIL the
  * band. One line per check; the last line is "N passed, N failed". */
 #include "val.h"
 

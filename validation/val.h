@@ -1,4 +1,4 @@
-/* libmpm validation suite (issue 5): problems with published answers, run
+/* libmpm validation suite: problems with published answers, run
  * through the public API only. Each problem is one function taking a
  * configuration (resolution, CFL, particles per cell, threads, variant) and
  * returning its error metric and its cost. */

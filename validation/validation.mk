@@ -1,4 +1,4 @@
-# Validation suite (issue 5): make test-accuracy, make bench-accuracy.
+# Validation suite: make test-accuracy, make bench-accuracy.
 # Included by the root Makefile (CC, WARN, BUILD, LIB_A, INCLUDE come from there).
 VAL_SRC    := validation/problems.c validation/png.c
 VAL_HDR    := validation/val.h

@@ -106,8 +106,9 @@ END_TEST
 
 /* Water slammed into the floor at 20 m/s (Mach 1.4 for the preset, c ~ 14 m/s)
  * must neither stop the step nor stay crushed: the fluid's pressure
- * K (1/J - 1) grows without bound as J -> 0 (materials.c). With the former
- * K (1 - J) the step ended in MPM_ERR_UNSTABLE at frame 8 (J -> 0). */
+ * K (1/J - 1) grows without bound as J -> 0 (materials.c). A pressure that
+ * stays bounded as J -> 0, such as K (1 - J), lets this impact crush the
+ * water towards J = 0 and end the step in MPM_ERR_UNSTABLE. */
 START_TEST(test_water_hard_impact_recovers) {
     mpmWorldDef d = mpm_world_default();
     d.grid_width = d.grid_height = 32;
@@ -125,7 +126,7 @@ START_TEST(test_water_hard_impact_recovers) {
         ck_assert(st.min_j > 0.0f && isfinite(st.max_j));
     }
     /* a third of a second after the impact every particle has its volume back
-     * to within a factor 2 (about 0.68 is measured) */
+     * to within a factor 2 */
     ck_assert_msg(st.min_j > 0.5f, "min J %g after the impact", (double)st.min_j);
     mpm_world_destroy(w);
 }
@@ -168,11 +169,9 @@ END_TEST
 
 void add_material_tests(Suite *s) {
     /* Three cases: `make test-asan` runs each case in a process of its own, in
-     * parallel, and the four drops are most of this file's time (247 s under
-     * ASan for the five tests in one case; 258 s for the four drops in one
-     * case, while the other cases had finished after 106 s, leaving a core
-     * idle: session 8). One thread, -O2: water 2.0 s, sand 3.6 s, jelly 1.6 s,
-     * snow 4.1 s, so the drops go two by two. */
+     * parallel, and the four drops are most of this file's time. Two drops per
+     * case (water and sand, jelly and snow: about equal time) let those
+     * processes finish with the others instead of leaving a core idle. */
     TCase *tc = tcase_create("materials");
     tcase_set_timeout(tc, 600);
     tcase_add_test(tc, test_water_and_sand_spread);

@@ -1,4 +1,4 @@
-/* Reproducibility, capacity and memory cases (issue 7), public API only. */
+/* Reproducibility, capacity and memory cases, public API only. */
 #define _GNU_SOURCE /* mallinfo2 */
 #include "stress.h"
 

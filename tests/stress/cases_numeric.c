@@ -1,4 +1,4 @@
-/* Numerical stress cases through the public API only (issue 7). */
+/* Numerical stress cases through the public API only. */
 #include "stress.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
-/* The configurations that crash or explode Taichi's examples, rebuilt in libmpm
- * (issue 7). Each must run to completion: sane every frame, no NaN.
+/* The configurations that crash or explode Taichi's examples, rebuilt in
+ * libmpm. Each must run to completion: sane every frame, no NaN.
  *
  *   taichi-3162   mpm88 with n_grid raised from 128 to 200 (taichi-dev/taichi#3162:
  *                 the example explodes because its fixed dt no longer meets CFL).

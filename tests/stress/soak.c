@@ -1,4 +1,4 @@
-/* Soak of a game-like level (issue 7): the map of a TaiCro level file (read by a
+/* Soak of a game-like level: the map of a TaiCro level file (read by a
  * small parser of its own for the "map:" section, so the stress suite does not
  * depend on the game's code), built into a world the way game/play.c does it
  * (2x2 cells per map character, dx 1 cm, soft game materials), with a digging

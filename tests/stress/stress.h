@@ -1,4 +1,4 @@
-/* libmpm stress suite (issue 7): shared harness.
+/* libmpm stress suite: shared harness.
  *
  * Every case drives a world through the public API (a few, marked "internal",
  * also read or write particle state through libmpm/src/internal.h, as the

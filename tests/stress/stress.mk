@@ -1,11 +1,11 @@
-# Stress suite, sanitizer build and valgrind run (issue 7). Included by the root
+# Stress suite, sanitizer build and valgrind run. Included by the root
 # Makefile, which defines CC, WARN, BUILD, LIB_A, LIB_SRC, INCLUDE and deps-check.
-#   make test-stress   short stress cases (< 3 min on 2 cores); ends "N passed, N failed"
+#   make test-stress   short stress cases; ends "N passed, N failed"
 #   make stress        long versions, incl. the 100 000-substep soak of a game level
 #   make test-asan     the whole Check suite (tests/c) with libmpm compiled in, under
-#                      ASan+UBSan (part of `make test`; about 1 min on 2 idle cores)
+#                      ASan+UBSan (part of `make test`)
 #   make valgrind      a representative small program under valgrind memcheck, must be
-#                      clean (part of `make test`; about 20 s CPU)
+#                      clean (part of `make test`)
 
 STRESS_SRC := $(wildcard tests/stress/*.c)
 STRESS_BIN := $(BUILD)/stress
@@ -28,9 +28,8 @@ stress: $(STRESS_BIN)
 
 # The whole Check suite with the library sources compiled in, under AddressSanitizer
 # and UndefinedBehaviorSanitizer (+ float-cast-overflow, which GCC's "undefined"
-# leaves out); any report aborts the run. Part of `make test`. To keep it short
-# (measured in docs/RELIABILITY.md):
-#   -O2 $(ARCH) instead of -O1: the same checks, about a third less CPU;
+# leaves out); any report aborts the run. Part of `make test`. To keep it short:
+#   -O2 $(ARCH) rather than -O1: the same checks for less CPU;
 #   OMP_NUM_THREADS=1: the suite's worlds are small and step faster on one thread
 #     (worlds that ask for 2 or 4 threads, and the two-world test, still get them);
 #   every tcase of tests/c (CK_RUN_CASE) in its own process, all at once, so both
