@@ -1,4 +1,4 @@
-# Validation suite (issue 5): make test-accuracy, make bench-accuracy, make plots.
+# Validation suite: make test-accuracy, make bench-accuracy, make plots.
 # Included by the root Makefile (CC, WARN, BUILD, LIB_A, INCLUDE, VENV, PY come from there).
 VAL_SRC    := validation/problems.c
 VAL_HDR    := validation/val.h
