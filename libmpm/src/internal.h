@@ -108,7 +108,7 @@ static inline size_t mpm__bytes(size_t n, size_t size) {
     return size != 0 && n > MPM_SIZE_LIMIT / size ? MPM_SIZE_LIMIT : n * size;
 }
 
-/* ---- error reporting ---- */
+/* ---- core.c: errors ---- */
 int mpm__fail(mpmWorld *w, int status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
@@ -129,11 +129,20 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]);
 void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]);
 void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on);
 float mpm__wave_speed_j(const mpmWorld *w, int material, float j); /* monotone in j */
+/* Volume ratio of particle i of model m: det F, times Jp for snow; the tracked
+ * J for fluids. */
+static inline float mpm__model_j(const mpmParticles *p, int i, mpmModel m) {
+    if (m == MPM_MODEL_FLUID) return p->j[i];
+    float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
+    return m == MPM_MODEL_SNOW ? d * p->j[i] : d;
+}
 
 /* ---- particles.c ---- */
 void mpm__particles_remove(mpmWorld *w, const uint8_t *kill);
 void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y, float vx, float vy, float vol);
-void mpm__refresh_stats(mpmWorld *w);
+
+/* ---- stats.c ---- */
+void mpm__refresh_stats(mpmWorld *w); /* after every change of the particles */
 
 /* ---- step.c ---- */
 /* Per-particle arrays ("lanes": the particles, key, perm, and step.c's stencil

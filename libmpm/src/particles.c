@@ -351,15 +351,7 @@ int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {
     return w->p.count;
 }
 
-/* Volume ratio of particle i of model m: det F, times Jp for snow; the tracked
- * J for fluids. */
-static inline float model_j(const mpmParticles *p, int i, mpmModel m) {
-    if (m == MPM_MODEL_FLUID) return p->j[i];
-    float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
-    return m == MPM_MODEL_SNOW ? d * p->j[i] : d;
-}
-
-static float particle_j(const mpmWorld *w, int i) { return model_j(&w->p, i, w->def.materials[w->p.mat[i]].model); }
+static float particle_j(const mpmWorld *w, int i) { return mpm__model_j(&w->p, i, w->def.materials[w->p.mat[i]].model); }
 
 int mpm_particles_get_j(const mpmWorld *w, float *out, int max) {
     int st = check_out(w, out, max);
@@ -400,41 +392,3 @@ int mpm_grid_mass(const mpmWorld *cw, uint32_t mask, float *out, size_t count) {
     return MPM_OK;
 }
 
-void mpm__refresh_stats(mpmWorld *w) {
-    const mpmParticles *p = &w->p;
-    /* In double: a finite float speed above ~1.8e19 m/s squares to Inf in
-     * float, and the stats must stay finite. The sums run in particle order
-     * (the same for any thread count), so this loop stays serial: it runs once
-     * per step, with the per-material lookups hoisted and the extremes as
-     * selects (fmaxf/fminf are libm calls without -ffinite-math-only; NaN is
-     * skipped by both), a few cycles a particle. */
-    double dens[MPM_MAX_MATERIALS];
-    mpmModel model[MPM_MAX_MATERIALS];
-    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
-        dens[m] = w->def.materials[m].density;
-        model[m] = w->def.materials[m].model;
-    }
-    double ke = 0.0, mass = 0.0, vmax2 = 0.0;
-    float jmin = 1.0f, jmax = 1.0f;
-    if (p->count > 0) jmin = 1e30f, jmax = -1e30f;
-    for (int i = 0; i < p->count; i++) {
-        const int mt = p->mat[i];
-        double m = (double)p->vol[i] * dens[mt];
-        double v2 = (double)p->vx[i] * p->vx[i] + (double)p->vy[i] * p->vy[i];
-        ke += 0.5 * m * v2;
-        mass += m;
-        vmax2 = v2 > vmax2 ? v2 : vmax2;
-        float J = model_j(p, i, model[mt]);
-        jmin = J < jmin ? J : jmin;
-        jmax = J > jmax ? J : jmax;
-    }
-    w->stats.particle_count = p->count;
-    w->stats.kinetic_energy = ke;
-    w->stats.total_mass = mass;
-    /* Speeds enter at most FLT_MAX (velocity_ok), but two finite grid
-     * velocity components can make a faster one: saturate, never +Inf. */
-    const double vmax = sqrt(vmax2);
-    w->stats.max_speed = vmax < (double)FLT_MAX ? (float)vmax : FLT_MAX;
-    w->stats.min_j = jmin;
-    w->stats.max_j = jmax;
-}

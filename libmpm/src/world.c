@@ -1,4 +1,5 @@
-/* World lifetime, definition defaults, errors, materials, stats and hashing. */
+/* World lifetime: definition defaults and checks, creation (every array of a
+ * world is allocated here), the material table and gravity. */
 #include "internal.h"
 
 #include <float.h>
@@ -6,40 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define MPM_STR_(x) #x
-#define MPM_XSTR_(x) MPM_STR_(x)
-const char *mpm_version(void) {
-    return MPM_XSTR_(MPM_VERSION_MAJOR) "." MPM_XSTR_(MPM_VERSION_MINOR) "." MPM_XSTR_(MPM_VERSION_PATCH);
-}
-
-const char *mpm_status_string(int status) {
-    switch (status) {
-    case MPM_OK: return "ok";
-    case MPM_ERR_NULL: return "null pointer";
-    case MPM_ERR_INVALID: return "invalid argument";
-    case MPM_ERR_OUT_OF_DOMAIN: return "out of domain";
-    case MPM_ERR_CAPACITY: return "capacity exceeded";
-    case MPM_ERR_MATERIAL: return "unknown material";
-    case MPM_ERR_NOMEM: return "out of memory";
-    case MPM_ERR_UNSTABLE: return "simulation unstable";
-    default: return status > 0 ? "ok (count)" : "unknown status";
-    }
-}
-
-int mpm__fail(mpmWorld *w, int status, const char *fmt, ...) {
-    if (w) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(w->error, sizeof w->error, fmt, ap);
-        va_end(ap);
-    }
-    return status;
-}
-
-void mpm__ok(mpmWorld *w) { w->error[0] = '\0'; }
-
-const char *mpm_world_last_error(const mpmWorld *w) { return w ? w->error : "world is NULL"; }
 
 mpmWorldDef mpm_world_default(void) {
     mpmWorldDef d;
@@ -125,16 +92,6 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
         }
     }
     return MPM_OK;
-}
-
-void *mpm__lanes_take(mpmLanes *l, size_t bytes) {
-    if (l->off > SIZE_MAX / 2 || bytes > SIZE_MAX / 4) { /* a 32-bit size_t: sizes nothing can allocate */
-        l->off = SIZE_MAX;
-        return NULL;
-    }
-    size_t at = (l->off + 4095) / 4096 * 4096 + 64 * (l->n++ % 64);
-    l->off = at + bytes;
-    return l->base ? l->base + at : NULL;
 }
 
 static void world_lanes(mpmWorld *w, mpmLanes *l) {
@@ -263,36 +220,3 @@ int mpm_world_set_gravity(mpmWorld *w, float gx, float gy) {
     return MPM_OK;
 }
 
-int mpm_world_get_stats(const mpmWorld *cw, mpmStats *out) {
-    mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
-    if (!w) return MPM_ERR_NULL;
-    if (!out) return mpm__fail(w, MPM_ERR_NULL, "output stats are NULL");
-    *out = w->stats; /* a query, like mpm_world_get_def */
-    return MPM_OK;
-}
-
-static uint64_t fnv(uint64_t h, const void *data, size_t n) {
-    const unsigned char *b = data;
-    for (size_t i = 0; i < n; i++) {
-        h ^= b[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-uint64_t mpm_world_hash(const mpmWorld *w) {
-    uint64_t h = 14695981039346656037ull;
-    if (!w) return h;
-    const mpmParticles *p = &w->p;
-    size_t n = (size_t)p->count * sizeof(float);
-#define MPM_FLOAT_ARRAY_(name, hashed) {p->name, hashed},
-    const struct { const float *a; int hashed; } f[] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
-#undef MPM_FLOAT_ARRAY_
-    h = fnv(h, &p->count, sizeof p->count);
-    h = fnv(h, p->x, (size_t)p->count * sizeof(double));
-    h = fnv(h, p->y, (size_t)p->count * sizeof(double));
-    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
-        if (f[k].hashed) h = fnv(h, f[k].a, n);
-    h = fnv(h, p->mat, (size_t)p->count);
-    return h;
-}
