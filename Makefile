@@ -92,8 +92,11 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 
 # CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
 # parent, so Check runs every test in-process (each test creates its own world).
-test-c: $(BUILD)/test_mpm test-readme
-	CK_FORK=no OMP_WAIT_POLICY=passive $(BUILD)/test_mpm
+# The Check suite runs even when the README's example fails; both are reported.
+test-c: $(BUILD)/test_mpm $(BUILD)/hello
+	@rc=0; $(MAKE) --no-print-directory test-readme || { echo "test-c: the README's C example FAILED"; rc=1; }; \
+	CK_FORK=no OMP_WAIT_POLICY=passive $(BUILD)/test_mpm || { echo "test-c: the Check suite FAILED"; rc=1; }; \
+	exit $$rc
 
 # Every suite that a fragment below defines joins `make test`. tests/stress/stress.mk
 # adds the stress cases, the Check suite under ASan+UBSan and valgrind; fuzz/fuzz.mk

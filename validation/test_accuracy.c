@@ -9,14 +9,22 @@
 
 static int npass = 0, nfail = 0;
 
-/* in band? */
+/* in band? A negative control counts as rejected only if its run completed
+ * and stayed finite: a control that blows up (error Inf or NaN) shows
+ * nothing about the band. */
 typedef int (*bandfn)(const vres *r);
+static int finite_run(const vres *r) {
+    int f = r->ok && isfinite(r->err) && isfinite(r->value);
+    for (int k = 0; k < 4; k++) f &= isfinite(r->aux[k]);
+    return f;
+}
 static void check(const char *name, const char *what, vres r, bandfn in, const char *band, int must_pass) {
     int inb = r.ok && in(&r);
-    int good = must_pass ? inb : !inb;
+    int good = must_pass ? inb : !inb && finite_run(&r);
     if (good) npass++; else nfail++;
     printf("%s %-44s %s  band %s  -> %s%s  (%.1f s)\n", good ? "PASS" : "FAIL", name, what, band,
-           inb ? "in band" : "out of band", must_pass ? "" : " (control: must be out)", r.wall);
+           inb ? "in band" : finite_run(&r) ? "out of band" : "not finite or not completed",
+           must_pass ? "" : " (control: must be out, and finite)", r.wall);
     fflush(stdout);
 }
 
