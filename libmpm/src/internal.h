@@ -129,12 +129,25 @@ void mpm__stress(const mpmWorld *w, int i, float tau[4]);
 void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]);
 void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on);
 float mpm__wave_speed_j(const mpmWorld *w, int material, float j); /* monotone in j */
-/* Volume ratio of particle i of model m: det F, times Jp for snow; the tracked
- * J for fluids. */
-static inline float mpm__model_j(const mpmParticles *p, int i, mpmModel m) {
-    if (m == MPM_MODEL_FLUID) return p->j[i];
+/* What the rest of the library needs to know of a material's model, so that
+ * only materials.c names the models: adding one means its maths there and its
+ * row in mpm__model_traits. */
+typedef struct mpmModelTraits {
+    int fluid;    /* J-only particle: no F; the stress from J (and C if viscous) */
+    int inviscid; /* a fluid whose stress is mpm__fluid_tau(J) alone (the P2G fast path) */
+    int uses_f;   /* tracks F; stress by mpm__stress_batch */
+    int plastic;  /* has a return mapping (mpm__plasticity_batch) */
+    int j_is_jp;  /* the j field is the plastic Jp: the volume ratio is det F Jp */
+    float cost;   /* a particle-substep's cost relative to an inviscid fluid's */
+} mpmModelTraits;
+mpmModelTraits mpm__model_traits(const mpmMaterialDef *m);
+
+/* Volume ratio J of particle i of a model with traits t: det F (times Jp for
+ * snow), or the tracked J of a fluid. */
+static inline float mpm__model_j(const mpmParticles *p, int i, const mpmModelTraits *t) {
+    if (!t->uses_f) return p->j[i];
     float d = p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i];
-    return m == MPM_MODEL_SNOW ? d * p->j[i] : d;
+    return t->j_is_jp ? d * p->j[i] : d;
 }
 
 /* ---- particles.c ---- */

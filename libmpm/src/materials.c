@@ -8,7 +8,29 @@
 #include <stdio.h>
 #include <string.h>
 
-#ifndef MPM_AVX2_TU /* presets, validation and wave speeds: once, in the baseline copy (see internal.h) */
+#ifndef MPM_AVX2_TU /* presets, validation, traits and wave speeds: once, in the baseline copy (see internal.h) */
+/* ---- traits --------------------------------------------------------------- */
+
+/* The costs: sand's SVD, logarithms and return mapping make a particle about
+ * 1.5 times an inviscid fluid's, snow's hardening about 1.1, and a viscous
+ * fluid takes the scalar stress (about 1.5). The sort sums them per block;
+ * the work split corrects them by each thread's measured rate. */
+mpmModelTraits mpm__model_traits(const mpmMaterialDef *m) {
+    mpmModelTraits t = {0, 0, 0, 0, 0, 1.0f};
+    switch (m->model) {
+    case MPM_MODEL_FLUID:
+        t.fluid = 1;
+        t.inviscid = m->viscosity == 0.0f;
+        t.cost = t.inviscid ? 1.0f : 1.5f;
+        break;
+    case MPM_MODEL_ELASTIC: t.uses_f = 1; break;
+    case MPM_MODEL_SNOW: t.uses_f = t.plastic = t.j_is_jp = 1, t.cost = 1.1f; break;
+    case MPM_MODEL_SAND: t.uses_f = t.plastic = 1, t.cost = 1.5f; break;
+    default: break; /* MPM_MODEL_NONE: no particles */
+    }
+    return t;
+}
+
 /* ---- presets ------------------------------------------------------------ */
 
 static mpmMaterialDef material_blank(mpmModel model, float density) {

@@ -231,28 +231,27 @@ int mpm_particles_erase_rect(mpmWorld *w, float x0, float y0, float x1, float y1
     return erase(w, &s, mask);
 }
 
-static int uses_f(mpmModel m) { return m == MPM_MODEL_ELASTIC || m == MPM_MODEL_SNOW || m == MPM_MODEL_SAND; }
-
 static int convert(mpmWorld *w, const mpmShape *s, uint32_t mask, int material) {
     if (!w) return MPM_ERR_NULL;
     int st = mpm__shape_check(w, s);
     if (st != MPM_OK) return st;
     if ((st = check_material(w, material)) != MPM_OK) return st;
     mpmParticles *p = &w->p;
-    mpmModel to = w->def.materials[material].model;
+    const mpmModel to = w->def.materials[material].model;
+    const mpmModelTraits tt = mpm__model_traits(&w->def.materials[material]);
     int n = 0;
     for (int i = 0; i < p->count; i++) {
         if (!((mask >> p->mat[i]) & 1u) || !mpm__shape_contains(s, p->x[i], p->y[i]) || p->mat[i] == material) continue;
-        mpmModel from = w->def.materials[p->mat[i]].model;
-        if (from != to) {
+        const mpmMaterialDef *from = &w->def.materials[p->mat[i]];
+        if (from->model != to) {
             /* Keep the volume ratio across the change of model; the shape
              * (deviatoric F) and the plastic history restart. */
-            float J = uses_f(from) ? p->f00[i] * p->f11[i] - p->f01[i] * p->f10[i] : p->j[i];
-            if (from == MPM_MODEL_SNOW) J *= p->j[i];
+            const mpmModelTraits tf = mpm__model_traits(from);
+            float J = mpm__model_j(p, i, &tf);
             if (!(J > 0.0f)) J = 1.0f;
-            float r = uses_f(to) ? sqrtf(J) : 1.0f;
+            float r = tt.uses_f ? sqrtf(J) : 1.0f;
             p->f00[i] = r; p->f01[i] = 0.0f; p->f10[i] = 0.0f; p->f11[i] = r;
-            p->j[i] = uses_f(to) ? 1.0f : J;
+            p->j[i] = tt.uses_f ? 1.0f : J;
         }
         p->mat[i] = (uint8_t)material;
         n++;
@@ -351,7 +350,10 @@ int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {
     return w->p.count;
 }
 
-static float particle_j(const mpmWorld *w, int i) { return mpm__model_j(&w->p, i, w->def.materials[w->p.mat[i]].model); }
+static float particle_j(const mpmWorld *w, int i) {
+    const mpmModelTraits t = mpm__model_traits(&w->def.materials[w->p.mat[i]]);
+    return mpm__model_j(&w->p, i, &t);
+}
 
 int mpm_particles_get_j(const mpmWorld *w, float *out, int max) {
     int st = check_out(w, out, max);

@@ -13,10 +13,10 @@ void mpm__refresh_stats(mpmWorld *w) {
      * selects (fmaxf/fminf are libm calls without -ffinite-math-only; NaN is
      * skipped by both), a few cycles a particle. */
     double dens[MPM_MAX_MATERIALS];
-    mpmModel model[MPM_MAX_MATERIALS];
+    mpmModelTraits traits[MPM_MAX_MATERIALS];
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
         dens[m] = w->def.materials[m].density;
-        model[m] = w->def.materials[m].model;
+        traits[m] = mpm__model_traits(&w->def.materials[m]);
     }
     double ke = 0.0, mass = 0.0, vmax2 = 0.0;
     float jmin = 1.0f, jmax = 1.0f;
@@ -28,7 +28,7 @@ void mpm__refresh_stats(mpmWorld *w) {
         ke += 0.5 * m * v2;
         mass += m;
         vmax2 = v2 > vmax2 ? v2 : vmax2;
-        float J = mpm__model_j(p, i, model[mt]);
+        float J = mpm__model_j(p, i, &traits[mt]);
         jmin = J < jmin ? J : jmin;
         jmax = J > jmax ? J : jmax;
     }

@@ -370,14 +370,9 @@ static void split_runs(const double *cost, int n, int T, int *first) {
     first[T] = n;
 }
 
-/* A particle's cost by model, relative to an inviscid fluid's: sand's SVD,
- * logarithms and return mapping make it about 1.5, snow's hardening about
- * 1.1, and a viscous fluid takes the scalar stress. The sort sums it per
+/* A particle's cost by model (mpmModelTraits.cost): the sort sums it per
  * block into base_occ; partition corrects it by each thread's measured rate. */
-static float model_cost(const mpmMaterialDef *md) {
-    return md->model == MPM_MODEL_SAND ? 1.5f : md->model == MPM_MODEL_SNOW ? 1.1f
-         : md->model == MPM_MODEL_FLUID && md->viscosity != 0.0f ? 1.5f : 1.0f;
-}
+static float model_cost(const mpmMaterialDef *md) { return mpm__model_traits(md).cost; }
 
 /* Split the work of a team of T threads (T <= hist_threads) into contiguous
  * runs of blocks of about equal cost. Thread t scatters the occupied blocks of
@@ -714,10 +709,11 @@ static void mat_table(const mpmWorld *w, MatTable *t) {
         t->density[m] = md->density;
         t->mu[m] = md->wall_friction;
         t->bulk[m] = w->cache[m].lambda;
-        t->fluid[m] = md->model == MPM_MODEL_FLUID;
-        t->inviscid_fluid[m] = md->model == MPM_MODEL_FLUID && md->viscosity == 0.0f;
-        t->plastic[m] = md->model == MPM_MODEL_SNOW || md->model == MPM_MODEL_SAND;
-        t->solid_model[m] = md->model == MPM_MODEL_ELASTIC || t->plastic[m];
+        const mpmModelTraits tr = mpm__model_traits(md);
+        t->fluid[m] = tr.fluid;
+        t->inviscid_fluid[m] = tr.inviscid;
+        t->plastic[m] = tr.plastic;
+        t->solid_model[m] = tr.uses_f;
     }
 }
 
