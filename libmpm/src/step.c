@@ -88,9 +88,8 @@ static inline void mpm__spin(int *rounds, int nap) {
 /* The barrier of the substep loop and the sort, on the team of one step: a
  * generation count that the last thread to arrive bumps, and the others spin
  * on (mpm__spin). GNU OpenMP's barrier makes a futex_wake system call at every
- * barrier, waiters or not: 310-360 ns per barrier on this project's 2-core
- * machine, against 120-140 ns for this one (2 threads, 200 000 barriers). A
- * thread reads the generation before it arrives, so the last one's reset of
+ * barrier, waiters or not, which costs more than spinning on a shared
+ * line while the waits are short, as they are between substeps. A thread reads the generation before it arrives, so the last one's reset of
  * the count happens before any thread can arrive at the next barrier. */
 typedef struct TeamBarrier {
     unsigned arrived, gen;
