@@ -573,6 +573,26 @@ class World:
     def __len__(self) -> int:
         return self.particle_count
 
+    # A World owns a C pointer: a shallow copy would share it (closing one frees
+    # the other's world) and the C API has no snapshot to deep-copy or pickle.
+    _NO_COPY = ("mpm.World cannot be copied or pickled yet: the C library has no "
+                "world snapshot; create a new World and re-add its particles instead")
+
+    def __copy__(self):
+        raise TypeError(self._NO_COPY)
+
+    def __deepcopy__(self, memo):
+        raise TypeError(self._NO_COPY)
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(self._NO_COPY)
+
+    def __reduce__(self):
+        raise TypeError(self._NO_COPY)
+
+    def __getstate__(self):
+        raise TypeError(self._NO_COPY)
+
     # internals -------------------------------------------------------------------
     def _ptr(self):
         w = self._world
