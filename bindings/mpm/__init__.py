@@ -975,9 +975,14 @@ class World:
         the border ring.  Assigning an array of that shape (bool: True = tag 1,
         or integer tags 0..30) replaces the whole map; the border ring of the
         array is ignored, so ``w.solid_map = w.solid_map`` round-trips.
+
+        The array read is a **read-only** copy (``m[y, x] = 1`` raises instead
+        of silently changing nothing): edit ``m = w.solid_map.copy()`` and assign
+        it back, or use :meth:`set_solid_rect` / :meth:`set_solid_circle`.
         """
         arr = np.empty((self._size[1], self._size[0]), dtype=np.uint8)
         self._call(lib.mpm_solid_get_map, ffi.from_buffer("uint8_t[]", arr, require_writable=True), arr.size)
+        arr.flags.writeable = False
         return arr
 
     @solid_map.setter

@@ -42,3 +42,18 @@ def test_world_cannot_be_copied_or_pickled(world, fn):
     world.step(1 / 60)  # still usable
 
 
+# ---- 3. solid_map is read-only ------------------------------------------------------------------
+
+
+def test_solid_map_is_read_only(world):
+    m = world.solid_map
+    assert not m.flags.writeable
+    with pytest.raises(ValueError):
+        m[30, 30] = 1
+    world.solid_map = m  # the round trip still works
+    edited = m.copy()
+    edited[30, 30] = 1
+    world.solid_map = edited
+    assert world.solid_map[30, 30] == 1
+
+
