@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+import numbers
 import operator
 import threading
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
@@ -227,9 +228,12 @@ def _error_for(status: int, message: str) -> MpmError:
 
 
 def _finite(name: str, value: Number) -> float:
+    # numbers.Real only: float("0.01") would accept strings, and bools are a mistake here
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError("%s must be a real number, got %r" % (name, value))
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise TypeError("%s must be a real number, got %r" % (name, value)) from None
     if not math.isfinite(x) or abs(x) > _FLT_MAX:
         raise InvalidArgumentError("%s must be finite (as float32), got %r" % (name, value))
@@ -572,6 +576,11 @@ class World:
 
     def __len__(self) -> int:
         return self.particle_count
+
+    def __bool__(self) -> bool:
+        # A world is a handle, not a container: truthy even when empty (or closed);
+        # use len(world) for the particle count and world.closed for the state.
+        return True
 
     # A World owns a C pointer: a shallow copy would share it (closing one frees
     # the other's world) and the C API has no snapshot to deep-copy or pickle.
@@ -941,7 +950,15 @@ class World:
         return self._read(lib.mpm_particles_get_materials, out, (), np.uint8, "uint8_t")
 
     def j(self, out: Optional[np.ndarray] = None) -> np.ndarray:
-        """Particle volume ratios J = det F (or the fluid J), shape (N,) float32."""
+        """Particle volume ratios J, shape (N,) float32 (``out`` as in :meth:`positions`).
+
+        What J is depends on the particle's material model (``mpm_particles_get_j``):
+
+        * FLUID: the tracked volume ratio J (there is no F; :meth:`deformation` is the identity);
+        * SNOW: ``det(F) * Jp``, the elastic determinant times the plastic volume ratio
+          Jp - the total volume change, not ``det(F)`` alone;
+        * ELASTIC, SAND: ``det(F)``.
+        """
         return self._read(lib.mpm_particles_get_j, out, (), np.float32, "float")
 
     def deformation(self, out: Optional[np.ndarray] = None) -> np.ndarray:

@@ -57,3 +57,33 @@ def test_solid_map_is_read_only(world):
     assert world.solid_map[30, 30] == 1
 
 
+# ---- 4. step types, truthiness ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", ["0.01", b"0.01", None, [0.01], 1j])
+def test_step_rejects_non_real(world, bad):
+    with pytest.raises(TypeError):
+        world.step(bad)
+    assert world.time == 0.0
+
+
+def test_step_accepts_real_numbers(world):
+    world.step(np.float32(0.01))
+    world.step(np.float64(0.01))
+    world.step(1)
+    assert world.time == pytest.approx(1.02)
+
+
+def test_empty_world_is_truthy(world):
+    assert len(world) == 0
+    assert bool(world) is True
+    world.add_rect(0.1, 0.1, 0.2, 0.2)
+    assert bool(world) is True
+
+
+# ---- 9. J docstring ---------------------------------------------------------------------------
+
+
+def test_j_docstring_mentions_snow_plastic_jp():
+    doc = mpm.World.j.__doc__
+    assert "Jp" in doc and "snow" in doc.lower()
