@@ -294,23 +294,42 @@ def mask(*materials: int) -> int:
 # ---------------------------------------------------------------------------
 # materials
 
-_MATERIAL_FIELDS = (
-    "density",
-    "youngs_modulus",
-    "poisson_ratio",
-    "bulk_modulus",
-    "viscosity",
-    "critical_compression",
-    "critical_stretch",
-    "hardening",
-    "plastic_j_min",
-    "plastic_j_max",
-    "friction_angle",
-    "cohesion",
-)
+# The float fields of mpmMaterialDef, read from the cffi struct (C order) so the
+# Python Material can never drift from the header (a hand-kept list once lost
+# wall_friction).  Their one-line docs live in _MATERIAL_DOCS (optional).
+_MATERIAL_FIELDS = tuple(name for name, _ in ffi.typeof("mpmMaterialDef").fields if name != "model")
+assert all(ffi.typeof("mpmMaterialDef").fields[k + 1][1].type.cname == "float"
+           for k in range(len(_MATERIAL_FIELDS))), "mpmMaterialDef fields after model must be float"
+_MATERIAL_DOCS = {
+    "density": "rest density, kg/m^2",
+    "youngs_modulus": "E, Pa (ELASTIC, SNOW, SAND)",
+    "poisson_ratio": "nu in [0, 0.5) (ELASTIC, SNOW, SAND)",
+    "bulk_modulus": "K, Pa (FLUID)",
+    "viscosity": "dynamic viscosity, Pa s (FLUID)",
+    "critical_compression": "theta_c (SNOW)",
+    "critical_stretch": "theta_s (SNOW)",
+    "hardening": "xi (SNOW)",
+    "plastic_j_min": "lower clamp of Jp (SNOW)",
+    "plastic_j_max": "upper clamp of Jp (SNOW)",
+    "friction_angle": "phi, degrees (SAND)",
+    "cohesion": "c, Pa (SAND)",
+    "wall_friction": "Coulomb friction against solids (boundary 'separate'), >= 0",
+}
 
 
-@dataclasses.dataclass(frozen=True)
+def _c_material_fields(cls):
+    """Give ``cls`` one float field (default 0.0) per C field, in C order, then make it a dataclass."""
+    ann = {"model": Model}
+    for f in _MATERIAL_FIELDS:
+        ann[f] = float
+        setattr(cls, f, 0.0)
+    cls.__annotations__ = ann
+    cls.__doc__ += "\n    Fields (from ``mpmMaterialDef``, in C order): ``model``, %s.\n" % ", ".join(
+        "``%s`` (%s)" % (f, _MATERIAL_DOCS.get(f, "see mpm.h")) for f in _MATERIAL_FIELDS)
+    return dataclasses.dataclass(frozen=True)(cls)
+
+
+@_c_material_fields
 class Material:
     """Parameters of one material (``mpmMaterialDef``); fields a model does not use are ignored.
 
@@ -327,18 +346,7 @@ class Material:
     """
 
     model: Model = Model.NONE
-    density: float = 0.0  #: rest density, kg/m^2
-    youngs_modulus: float = 0.0  #: E, Pa (ELASTIC, SNOW, SAND)
-    poisson_ratio: float = 0.0  #: nu in [0, 0.5) (ELASTIC, SNOW, SAND)
-    bulk_modulus: float = 0.0  #: K, Pa (FLUID)
-    viscosity: float = 0.0  #: dynamic viscosity, Pa s (FLUID)
-    critical_compression: float = 0.0  #: theta_c (SNOW)
-    critical_stretch: float = 0.0  #: theta_s (SNOW)
-    hardening: float = 0.0  #: xi (SNOW)
-    plastic_j_min: float = 0.0  #: lower clamp of Jp (SNOW)
-    plastic_j_max: float = 0.0  #: upper clamp of Jp (SNOW)
-    friction_angle: float = 0.0  #: phi, degrees (SAND)
-    cohesion: float = 0.0  #: c, Pa (SAND)
+    # the float fields are added by @_c_material_fields from the C struct
 
     def __post_init__(self) -> None:
         try:
@@ -382,7 +390,7 @@ class Material:
     # C conversion ------------------------------------------------------------
     @classmethod
     def _from_c(cls, c) -> "Material":
-        return cls(Model(c.model), *(float(getattr(c, f)) for f in _MATERIAL_FIELDS))
+        return cls(Model(c.model), **{f: float(getattr(c, f)) for f in _MATERIAL_FIELDS})
 
     def _fill_c(self, c) -> None:
         c.model = int(self.model)

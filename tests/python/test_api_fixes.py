@@ -87,3 +87,22 @@ def test_empty_world_is_truthy(world):
 def test_j_docstring_mentions_snow_plastic_jp():
     doc = mpm.World.j.__doc__
     assert "Jp" in doc and "snow" in doc.lower()
+# ---- 5. material fields come from C ------------------------------------------------------------
+
+
+def test_material_fields_match_the_c_struct():
+    c_fields = [f for f, _ in ffi.typeof("mpmMaterialDef").fields]
+    import dataclasses
+    assert [f.name for f in dataclasses.fields(mpm.Material)] == c_fields
+
+
+def test_sand_preset_keeps_wall_friction(world):
+    sand = mpm.Material.sand()
+    assert sand.wall_friction == pytest.approx(0.6)
+    world.set_material(mpm.SAND, sand)
+    assert world.material(mpm.SAND).wall_friction == pytest.approx(0.6)
+    assert world.material(mpm.SAND) == sand
+    world.set_material(mpm.SAND, sand.replace(wall_friction=0.25))
+    assert world.material(mpm.SAND).wall_friction == 0.25
+
+
