@@ -154,7 +154,9 @@ class MpmError(Exception):
         return ffi.string(lib.mpm_status_string(self.status)).decode("utf-8", "replace")
 
     def __str__(self) -> str:
-        return "%s: %s" % (self.status_name, self.message) if self.message else self.status_name
+        # the message alone (the exception class already names the kind of error);
+        # the C status name stays available as .status_name
+        return self.message or self.status_name
 
 
 class NullArgumentError(MpmError, ValueError):

@@ -106,3 +106,21 @@ def test_sand_preset_keeps_wall_friction(world):
     assert world.material(mpm.SAND).wall_friction == 0.25
 
 
+# ---- 7. messages without the C status prefix ----------------------------------------------------
+
+
+def test_messages_have_no_c_status_prefix(world):
+    world.close()
+    with pytest.raises(mpm.NullArgumentError) as e:
+        world.step(0.01)
+    assert str(e.value) == "the world is closed"
+
+
+def test_material_error_message(world):
+    world.add_rect(0.1, 0.1, 0.2, 0.2, material=mpm.WATER)
+    with pytest.raises(mpm.MaterialError) as e:
+        world.set_material(mpm.WATER, mpm.Material.sand())
+    assert str(e.value) == "material 0 is in use by particles and cannot change model"
+    assert e.value.status_name == "unknown material"
+
+

@@ -30,7 +30,9 @@ def test_exception_hierarchy():
 def test_every_status_maps_to_its_exception(status, cls):
     e = mpm._error_for(status, "the message")
     assert type(e) is cls and e.status == status and e.message == "the message"
-    assert str(e) == ffi.string(lib.mpm_status_string(status)).decode() + ": the message"
+    assert str(e) == "the message"  # no C status prefix; the name is still .status_name
+    assert e.status_name == ffi.string(lib.mpm_status_string(status)).decode()
+    assert str(mpm._error_for(status, "")) == e.status_name
     assert type(mpm._error_for(-99, "x")) is mpm.MpmError
 
 
