@@ -90,6 +90,7 @@ JELLY: int = int(lib.MPM_JELLY)
 SNOW: int = int(lib.MPM_SNOW)
 
 _U32_MAX = 0xFFFFFFFF
+_INT_MIN, _INT_MAX = -(2**31), 2**31 - 1
 _FLT_MAX = float(np.finfo(np.float32).max)
 
 Number = Union[int, float]
@@ -240,6 +241,17 @@ def _finite(name: str, value: Number) -> float:
     if not math.isfinite(x) or abs(x) > _FLT_MAX:
         raise InvalidArgumentError("%s must be finite (as float32), got %r" % (name, value))
     return x
+
+
+def _real(name: str, value: Number) -> float:
+    """A real number for a float field; finiteness and range are left to C (inf/NaN pass through)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError("%s must be a real number, got %r" % (name, value))
+    return float(value)  # cffi rounds it to the float field (out of range -> inf, which C rejects)
+
+
+def _status_name(status: int) -> str:
+    return ffi.string(lib.mpm_status_string(status)).decode("utf-8", "replace")
 
 
 def _integer(name: str, value: int, lo: int, hi: int, error: Optional[type] = None) -> int:
@@ -469,10 +481,10 @@ class World:
             whole table.
 
     Raises:
-        InvalidArgumentError, MaterialError, OutOfMemoryError: when the
-            definition is rejected.  (The C API has no per-call message for a
-            failed ``mpm_world_create``; the message is the Python check's or
-            the status name.)
+        InvalidArgumentError, MaterialError: when the definition is rejected;
+            the message is ``mpm_world_def_check``'s reason (e.g. the grid
+            limits).  TypeError for an argument of the wrong type.
+        OutOfMemoryError: the world could not be allocated.
 
     Particle order: the library keeps particles sorted by spatial block, so
     :meth:`step` may permute them; rows of :meth:`positions`,
@@ -510,26 +522,22 @@ class World:
             gw, gh = grid
         else:
             gw = gh = grid
-        d.grid_width = _integer("grid width", gw, 8, 1 << 30)
-        d.grid_height = _integer("grid height", gh, 8, 1 << 30)
-        d.cell_size = _positive("cell_size", cell_size)
+        # Python checks only types and what the C fields can hold; the ranges are
+        # mpm_world_def_check's (below), so its reason is what the caller sees.
+        d.grid_width = _integer("grid width", gw, _INT_MIN, _INT_MAX)
+        d.grid_height = _integer("grid height", gh, _INT_MIN, _INT_MAX)
+        d.cell_size = _real("cell_size", cell_size)
         if len(gravity) != 2:
             raise InvalidArgumentError("gravity must be (gx, gy), got %r" % (gravity,))
-        d.gravity[0] = _finite("gravity x", gravity[0])
-        d.gravity[1] = _finite("gravity y", gravity[1])
-        d.capacity = _integer("capacity", capacity, 1, 2**31 - 1)
-        c = _finite("cfl", cfl)
-        if not 0.0 < c <= 1.0:
-            raise InvalidArgumentError("cfl must be in (0, 1], got %r" % (cfl,))
-        d.cfl = c
-        d.max_substep = _positive("max_substep", max_substep)
-        d.max_substeps = _integer("max_substeps", max_substeps, 1, 2**31 - 1)
-        d.threads = _integer("threads", threads, 0, 2**31 - 1)
+        d.gravity[0] = _real("gravity x", gravity[0])
+        d.gravity[1] = _real("gravity y", gravity[1])
+        d.capacity = _integer("capacity", capacity, _INT_MIN, _INT_MAX)
+        d.cfl = _real("cfl", cfl)
+        d.max_substep = _real("max_substep", max_substep)
+        d.max_substeps = _integer("max_substeps", max_substeps, _INT_MIN, _INT_MAX)
+        d.threads = _integer("threads", threads, _INT_MIN, _INT_MAX)
         d.boundary = int(_boundary(boundary))
-        fr = _finite("friction", friction)
-        if fr < 0:
-            raise InvalidArgumentError("friction must be >= 0, got %r" % (friction,))
-        d.friction = fr
+        d.friction = _real("friction", friction)
         d.seed = _integer("seed", seed, 0, _U32_MAX)
         if materials is not None:
             if isinstance(materials, Mapping):
@@ -548,10 +556,14 @@ class World:
                 if not isinstance(mat, Material):
                     raise TypeError("materials[%d] must be a Material or None, got %r" % (mid, mat))
                 mat._fill_c(d.materials[mid])
+        why = ffi.new("char[]", 256)
+        rc = lib.mpm_world_def_check(d, why, len(why))
+        if rc < 0:
+            raise _error_for(rc, "invalid world definition: " + ffi.string(why).decode("utf-8", "replace"))
         out = ffi.new("mpmWorld **")
         rc = lib.mpm_world_create(d, out)
-        if rc < 0:
-            raise _error_for(rc, "mpm_world_create rejected the world definition")
+        if rc < 0:  # the definition passed the check: only an allocation can fail here
+            raise _error_for(rc, "could not create the world (%s)" % _status_name(rc))
         self._world = ffi.gc(out[0], _WORLD_DESTROY)
         self._def = ffi.new("mpmWorldDef *")
         self._check(lib.mpm_world_get_def(self._world, self._def))

@@ -124,3 +124,17 @@ def test_material_error_message(world):
     assert e.value.status_name == "unknown material"
 
 
+# ---- 6. world definition checks by C ----------------------------------------------------------
+
+
+def test_world_definition_reason_comes_from_c():
+    with pytest.raises(mpm.InvalidArgumentError) as e:
+        mpm.World(grid=(100000, 100000))
+    msg = str(e.value)
+    assert "16384" in msg and "100000" in msg and "rejected" not in msg
+    with pytest.raises(mpm.InvalidArgumentError, match="threads"):
+        mpm.World(threads=5000)
+    with pytest.raises(mpm.InvalidArgumentError, match="material 0"):
+        mpm.World(materials={0: mpm.Material.water(bulk_modulus=-1)})
+
+
