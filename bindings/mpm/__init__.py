@@ -275,6 +275,8 @@ def _mask(value: int, name: str = "mask") -> int:
 def _points(name: str, data: ArrayLike) -> np.ndarray:
     """Validate an (N, 2) array of real numbers; return it as C-contiguous float32."""
     arr = np.asarray(data)
+    if arr.shape == (0,) and not isinstance(data, np.ndarray):  # [] (no rows) = np.zeros((0, 2))
+        arr = arr.reshape(0, 2).astype(np.float32)
     if arr.dtype.kind not in "fiu":
         raise TypeError("%s must hold real numbers, got dtype %s" % (name, arr.dtype))
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -954,14 +956,23 @@ class World:
             n = self._check(fn(w, buf, arr.shape[0]))
         return arr if out is None else arr[:n]
 
-    def positions(self, out: Optional[np.ndarray] = None) -> np.ndarray:
-        """Particle positions, shape (N, 2) float32, metres.
+    def positions(self, out: Optional[np.ndarray] = None, dtype: Any = np.float32) -> np.ndarray:
+        """Particle positions, shape (N, 2), metres.
 
-        Returns a new array (a copy), or fills ``out`` - a C-contiguous float32
-        array of shape (M, 2) with M >= N - and returns ``out[:N]``
+        ``dtype`` is ``np.float32`` (the default, fast and compact) or
+        ``np.float64``: the precision the library keeps and tests regions in
+        (``mpm_particles_get_positions_f64``).
+
+        Returns a new array (a copy), or fills ``out`` - a C-contiguous array
+        of that dtype and of shape (M, 2) with M >= N - and returns ``out[:N]``
         (:class:`CapacityError` if M < N).
         """
-        return self._read(lib.mpm_particles_get_positions, out, (2,), np.float32, "float")
+        dt = np.dtype(dtype)
+        if dt == np.float32:
+            return self._read(lib.mpm_particles_get_positions, out, (2,), np.float32, "float")
+        if dt == np.float64:
+            return self._read(lib.mpm_particles_get_positions_f64, out, (2,), np.float64, "double")
+        raise TypeError("positions dtype must be float32 or float64, got %s" % dt)
 
     def velocities(self, out: Optional[np.ndarray] = None) -> np.ndarray:
         """Particle velocities, shape (N, 2) float32, m/s (``out`` as in :meth:`positions`)."""

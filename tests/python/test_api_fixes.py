@@ -138,3 +138,31 @@ def test_world_definition_reason_comes_from_c():
         mpm.World(materials={0: mpm.Material.water(bulk_modulus=-1)})
 
 
+# ---- 8. empty lists, float64 positions --------------------------------------------------------
+
+
+def test_add_empty_list(world):
+    assert world.add_particles([]) == 0
+    assert world.add_particles([], velocities=[]) == 0
+    assert world.add_particles(np.zeros((0, 2))) == 0
+    assert world.count() == 0
+
+
+def test_positions_float64(world):
+    xy = np.array([[0.123456789012, 0.5], [0.3, 0.7000000001]])
+    world.add_particles(xy)
+    p64 = world.positions(dtype=np.float64)
+    assert p64.dtype == np.float64 and p64.shape == (2, 2)
+    assert np.array_equal(p64, xy.astype(np.float32).astype(np.float64))  # stored from float32 input
+    assert world.positions().dtype == np.float32
+    world.step(0.01)
+    p64, p32 = world.positions(dtype="float64"), world.positions()
+    assert np.array_equal(p64.astype(np.float32), p32)
+    out = np.zeros((5, 2))
+    assert world.positions(out=out, dtype=np.float64).base is out
+    with pytest.raises(TypeError):
+        world.positions(out=np.zeros((5, 2), np.float32), dtype=np.float64)
+    with pytest.raises(TypeError):
+        world.positions(dtype=np.int32)
+
+
