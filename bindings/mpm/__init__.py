@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+import numbers
 import operator
 import threading
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
@@ -89,6 +90,7 @@ JELLY: int = int(lib.MPM_JELLY)
 SNOW: int = int(lib.MPM_SNOW)
 
 _U32_MAX = 0xFFFFFFFF
+_INT_MIN, _INT_MAX = -(2**31), 2**31 - 1
 _FLT_MAX = float(np.finfo(np.float32).max)
 
 Number = Union[int, float]
@@ -153,7 +155,9 @@ class MpmError(Exception):
         return ffi.string(lib.mpm_status_string(self.status)).decode("utf-8", "replace")
 
     def __str__(self) -> str:
-        return "%s: %s" % (self.status_name, self.message) if self.message else self.status_name
+        # the message alone (the exception class already names the kind of error);
+        # the C status name stays available as .status_name
+        return self.message or self.status_name
 
 
 class NullArgumentError(MpmError, ValueError):
@@ -227,13 +231,27 @@ def _error_for(status: int, message: str) -> MpmError:
 
 
 def _finite(name: str, value: Number) -> float:
+    # numbers.Real only: float("0.01") would accept strings, and bools are a mistake here
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError("%s must be a real number, got %r" % (name, value))
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise TypeError("%s must be a real number, got %r" % (name, value)) from None
     if not math.isfinite(x) or abs(x) > _FLT_MAX:
         raise InvalidArgumentError("%s must be finite (as float32), got %r" % (name, value))
     return x
+
+
+def _real(name: str, value: Number) -> float:
+    """A real number for a float field; finiteness and range are left to C (inf/NaN pass through)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError("%s must be a real number, got %r" % (name, value))
+    return float(value)  # cffi rounds it to the float field (out of range -> inf, which C rejects)
+
+
+def _status_name(status: int) -> str:
+    return ffi.string(lib.mpm_status_string(status)).decode("utf-8", "replace")
 
 
 def _integer(name: str, value: int, lo: int, hi: int, error: Optional[type] = None) -> int:
@@ -257,6 +275,8 @@ def _mask(value: int, name: str = "mask") -> int:
 def _points(name: str, data: ArrayLike) -> np.ndarray:
     """Validate an (N, 2) array of real numbers; return it as C-contiguous float32."""
     arr = np.asarray(data)
+    if arr.shape == (0,) and not isinstance(data, np.ndarray):  # [] (no rows) = np.zeros((0, 2))
+        arr = arr.reshape(0, 2).astype(np.float32)
     if arr.dtype.kind not in "fiu":
         raise TypeError("%s must hold real numbers, got dtype %s" % (name, arr.dtype))
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -290,23 +310,42 @@ def mask(*materials: int) -> int:
 # ---------------------------------------------------------------------------
 # materials
 
-_MATERIAL_FIELDS = (
-    "density",
-    "youngs_modulus",
-    "poisson_ratio",
-    "bulk_modulus",
-    "viscosity",
-    "critical_compression",
-    "critical_stretch",
-    "hardening",
-    "plastic_j_min",
-    "plastic_j_max",
-    "friction_angle",
-    "cohesion",
-)
+# The float fields of mpmMaterialDef, read from the cffi struct (C order) so the
+# Python Material can never drift from the header (a hand-kept list once lost
+# wall_friction).  Their one-line docs live in _MATERIAL_DOCS (optional).
+_MATERIAL_FIELDS = tuple(name for name, _ in ffi.typeof("mpmMaterialDef").fields if name != "model")
+assert all(ffi.typeof("mpmMaterialDef").fields[k + 1][1].type.cname == "float"
+           for k in range(len(_MATERIAL_FIELDS))), "mpmMaterialDef fields after model must be float"
+_MATERIAL_DOCS = {
+    "density": "rest density, kg/m^2",
+    "youngs_modulus": "E, Pa (ELASTIC, SNOW, SAND)",
+    "poisson_ratio": "nu in [0, 0.5) (ELASTIC, SNOW, SAND)",
+    "bulk_modulus": "K, Pa (FLUID)",
+    "viscosity": "dynamic viscosity, Pa s (FLUID)",
+    "critical_compression": "theta_c (SNOW)",
+    "critical_stretch": "theta_s (SNOW)",
+    "hardening": "xi (SNOW)",
+    "plastic_j_min": "lower clamp of Jp (SNOW)",
+    "plastic_j_max": "upper clamp of Jp (SNOW)",
+    "friction_angle": "phi, degrees (SAND)",
+    "cohesion": "c, Pa (SAND)",
+    "wall_friction": "Coulomb friction against solids (boundary 'separate'), >= 0",
+}
 
 
-@dataclasses.dataclass(frozen=True)
+def _c_material_fields(cls):
+    """Give ``cls`` one float field (default 0.0) per C field, in C order, then make it a dataclass."""
+    ann = {"model": Model}
+    for f in _MATERIAL_FIELDS:
+        ann[f] = float
+        setattr(cls, f, 0.0)
+    cls.__annotations__ = ann
+    cls.__doc__ += "\n    Fields (from ``mpmMaterialDef``, in C order): ``model``, %s.\n" % ", ".join(
+        "``%s`` (%s)" % (f, _MATERIAL_DOCS.get(f, "see mpm.h")) for f in _MATERIAL_FIELDS)
+    return dataclasses.dataclass(frozen=True)(cls)
+
+
+@_c_material_fields
 class Material:
     """Parameters of one material (``mpmMaterialDef``); fields a model does not use are ignored.
 
@@ -323,18 +362,7 @@ class Material:
     """
 
     model: Model = Model.NONE
-    density: float = 0.0  #: rest density, kg/m^2
-    youngs_modulus: float = 0.0  #: E, Pa (ELASTIC, SNOW, SAND)
-    poisson_ratio: float = 0.0  #: nu in [0, 0.5) (ELASTIC, SNOW, SAND)
-    bulk_modulus: float = 0.0  #: K, Pa (FLUID)
-    viscosity: float = 0.0  #: dynamic viscosity, Pa s (FLUID)
-    critical_compression: float = 0.0  #: theta_c (SNOW)
-    critical_stretch: float = 0.0  #: theta_s (SNOW)
-    hardening: float = 0.0  #: xi (SNOW)
-    plastic_j_min: float = 0.0  #: lower clamp of Jp (SNOW)
-    plastic_j_max: float = 0.0  #: upper clamp of Jp (SNOW)
-    friction_angle: float = 0.0  #: phi, degrees (SAND)
-    cohesion: float = 0.0  #: c, Pa (SAND)
+    # the float fields are added by @_c_material_fields from the C struct
 
     def __post_init__(self) -> None:
         try:
@@ -378,7 +406,7 @@ class Material:
     # C conversion ------------------------------------------------------------
     @classmethod
     def _from_c(cls, c) -> "Material":
-        return cls(Model(c.model), *(float(getattr(c, f)) for f in _MATERIAL_FIELDS))
+        return cls(Model(c.model), **{f: float(getattr(c, f)) for f in _MATERIAL_FIELDS})
 
     def _fill_c(self, c) -> None:
         c.model = int(self.model)
@@ -455,10 +483,10 @@ class World:
             whole table.
 
     Raises:
-        InvalidArgumentError, MaterialError, OutOfMemoryError: when the
-            definition is rejected.  (The C API has no per-call message for a
-            failed ``mpm_world_create``; the message is the Python check's or
-            the status name.)
+        InvalidArgumentError, MaterialError: when the definition is rejected;
+            the message is ``mpm_world_def_check``'s reason (e.g. the grid
+            limits).  TypeError for an argument of the wrong type.
+        OutOfMemoryError: the world could not be allocated.
 
     Particle order: the library keeps particles sorted by spatial block, so
     :meth:`step` may permute them; rows of :meth:`positions`,
@@ -496,26 +524,22 @@ class World:
             gw, gh = grid
         else:
             gw = gh = grid
-        d.grid_width = _integer("grid width", gw, 8, 1 << 30)
-        d.grid_height = _integer("grid height", gh, 8, 1 << 30)
-        d.cell_size = _positive("cell_size", cell_size)
+        # Python checks only types and what the C fields can hold; the ranges are
+        # mpm_world_def_check's (below), so its reason is what the caller sees.
+        d.grid_width = _integer("grid width", gw, _INT_MIN, _INT_MAX)
+        d.grid_height = _integer("grid height", gh, _INT_MIN, _INT_MAX)
+        d.cell_size = _real("cell_size", cell_size)
         if len(gravity) != 2:
             raise InvalidArgumentError("gravity must be (gx, gy), got %r" % (gravity,))
-        d.gravity[0] = _finite("gravity x", gravity[0])
-        d.gravity[1] = _finite("gravity y", gravity[1])
-        d.capacity = _integer("capacity", capacity, 1, 2**31 - 1)
-        c = _finite("cfl", cfl)
-        if not 0.0 < c <= 1.0:
-            raise InvalidArgumentError("cfl must be in (0, 1], got %r" % (cfl,))
-        d.cfl = c
-        d.max_substep = _positive("max_substep", max_substep)
-        d.max_substeps = _integer("max_substeps", max_substeps, 1, 2**31 - 1)
-        d.threads = _integer("threads", threads, 0, 2**31 - 1)
+        d.gravity[0] = _real("gravity x", gravity[0])
+        d.gravity[1] = _real("gravity y", gravity[1])
+        d.capacity = _integer("capacity", capacity, _INT_MIN, _INT_MAX)
+        d.cfl = _real("cfl", cfl)
+        d.max_substep = _real("max_substep", max_substep)
+        d.max_substeps = _integer("max_substeps", max_substeps, _INT_MIN, _INT_MAX)
+        d.threads = _integer("threads", threads, _INT_MIN, _INT_MAX)
         d.boundary = int(_boundary(boundary))
-        fr = _finite("friction", friction)
-        if fr < 0:
-            raise InvalidArgumentError("friction must be >= 0, got %r" % (friction,))
-        d.friction = fr
+        d.friction = _real("friction", friction)
         d.seed = _integer("seed", seed, 0, _U32_MAX)
         if materials is not None:
             if isinstance(materials, Mapping):
@@ -534,10 +558,14 @@ class World:
                 if not isinstance(mat, Material):
                     raise TypeError("materials[%d] must be a Material or None, got %r" % (mid, mat))
                 mat._fill_c(d.materials[mid])
+        why = ffi.new("char[]", 256)
+        rc = lib.mpm_world_def_check(d, why, len(why))
+        if rc < 0:
+            raise _error_for(rc, "invalid world definition: " + ffi.string(why).decode("utf-8", "replace"))
         out = ffi.new("mpmWorld **")
         rc = lib.mpm_world_create(d, out)
-        if rc < 0:
-            raise _error_for(rc, "mpm_world_create rejected the world definition")
+        if rc < 0:  # the definition passed the check: only an allocation can fail here
+            raise _error_for(rc, "could not create the world (%s)" % _status_name(rc))
         self._world = ffi.gc(out[0], _WORLD_DESTROY)
         self._def = ffi.new("mpmWorldDef *")
         self._check(lib.mpm_world_get_def(self._world, self._def))
@@ -572,6 +600,31 @@ class World:
 
     def __len__(self) -> int:
         return self.particle_count
+
+    def __bool__(self) -> bool:
+        # A world is a handle, not a container: truthy even when empty (or closed);
+        # use len(world) for the particle count and world.closed for the state.
+        return True
+
+    # A World owns a C pointer: a shallow copy would share it (closing one frees
+    # the other's world) and the C API has no snapshot to deep-copy or pickle.
+    _NO_COPY = ("mpm.World cannot be copied or pickled yet: the C library has no "
+                "world snapshot; create a new World and re-add its particles instead")
+
+    def __copy__(self):
+        raise TypeError(self._NO_COPY)
+
+    def __deepcopy__(self, memo):
+        raise TypeError(self._NO_COPY)
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(self._NO_COPY)
+
+    def __reduce__(self):
+        raise TypeError(self._NO_COPY)
+
+    def __getstate__(self):
+        raise TypeError(self._NO_COPY)
 
     # internals -------------------------------------------------------------------
     def _ptr(self):
@@ -903,14 +956,23 @@ class World:
             n = self._check(fn(w, buf, arr.shape[0]))
         return arr if out is None else arr[:n]
 
-    def positions(self, out: Optional[np.ndarray] = None) -> np.ndarray:
-        """Particle positions, shape (N, 2) float32, metres.
+    def positions(self, out: Optional[np.ndarray] = None, dtype: Any = np.float32) -> np.ndarray:
+        """Particle positions, shape (N, 2), metres.
 
-        Returns a new array (a copy), or fills ``out`` - a C-contiguous float32
-        array of shape (M, 2) with M >= N - and returns ``out[:N]``
+        ``dtype`` is ``np.float32`` (the default, fast and compact) or
+        ``np.float64``: the precision the library keeps and tests regions in
+        (``mpm_particles_get_positions_f64``).
+
+        Returns a new array (a copy), or fills ``out`` - a C-contiguous array
+        of that dtype and of shape (M, 2) with M >= N - and returns ``out[:N]``
         (:class:`CapacityError` if M < N).
         """
-        return self._read(lib.mpm_particles_get_positions, out, (2,), np.float32, "float")
+        dt = np.dtype(dtype)
+        if dt == np.float32:
+            return self._read(lib.mpm_particles_get_positions, out, (2,), np.float32, "float")
+        if dt == np.float64:
+            return self._read(lib.mpm_particles_get_positions_f64, out, (2,), np.float64, "double")
+        raise TypeError("positions dtype must be float32 or float64, got %s" % dt)
 
     def velocities(self, out: Optional[np.ndarray] = None) -> np.ndarray:
         """Particle velocities, shape (N, 2) float32, m/s (``out`` as in :meth:`positions`)."""
@@ -921,7 +983,15 @@ class World:
         return self._read(lib.mpm_particles_get_materials, out, (), np.uint8, "uint8_t")
 
     def j(self, out: Optional[np.ndarray] = None) -> np.ndarray:
-        """Particle volume ratios J = det F (or the fluid J), shape (N,) float32."""
+        """Particle volume ratios J, shape (N,) float32 (``out`` as in :meth:`positions`).
+
+        What J is depends on the particle's material model (``mpm_particles_get_j``):
+
+        * FLUID: the tracked volume ratio J (there is no F; :meth:`deformation` is the identity);
+        * SNOW: ``det(F) * Jp``, the elastic determinant times the plastic volume ratio
+          Jp - the total volume change, not ``det(F)`` alone;
+        * ELASTIC, SAND: ``det(F)``.
+        """
         return self._read(lib.mpm_particles_get_j, out, (), np.float32, "float")
 
     def deformation(self, out: Optional[np.ndarray] = None) -> np.ndarray:
@@ -955,9 +1025,14 @@ class World:
         the border ring.  Assigning an array of that shape (bool: True = tag 1,
         or integer tags 0..30) replaces the whole map; the border ring of the
         array is ignored, so ``w.solid_map = w.solid_map`` round-trips.
+
+        The array read is a **read-only** copy (``m[y, x] = 1`` raises instead
+        of silently changing nothing): edit ``m = w.solid_map.copy()`` and assign
+        it back, or use :meth:`set_solid_rect` / :meth:`set_solid_circle`.
         """
         arr = np.empty((self._size[1], self._size[0]), dtype=np.uint8)
         self._call(lib.mpm_solid_get_map, ffi.from_buffer("uint8_t[]", arr, require_writable=True), arr.size)
+        arr.flags.writeable = False
         return arr
 
     @solid_map.setter

@@ -1,0 +1,168 @@
+"""Regression tests of the Python API fixes (copy/pickle, masks, read-only maps, ...)."""
+import copy
+import pickle
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import mpm
+from mpm._mpm_cffi import ffi
+
+# ---- 1. copy / deepcopy / pickle --------------------------------------------------------------
+
+
+def test_copy_then_close_does_not_crash_the_original():
+    code = textwrap.dedent("""
+        import copy, mpm
+        w = mpm.World(grid=(32, 32), cell_size=1 / 32)
+        w.add_rect(0.2, 0.2, 0.4, 0.4)
+        try:
+            c = copy.copy(w)
+        except TypeError as e:
+            print("TypeError:", e)
+        else:
+            c.close()
+        w.step(1 / 60)
+        print("ok")
+    """)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, (res.returncode, res.stderr)
+    assert "TypeError:" in res.stdout and "ok" in res.stdout
+
+
+@pytest.mark.parametrize("fn", [copy.copy, copy.deepcopy, pickle.dumps,
+                                lambda w: pickle.dumps(w, protocol=0)])
+def test_world_cannot_be_copied_or_pickled(world, fn):
+    world.add_rect(0.2, 0.2, 0.4, 0.4)
+    with pytest.raises(TypeError, match="cannot be copied or pickled"):
+        fn(world)
+    world.step(1 / 60)  # still usable
+
+
+# ---- 3. solid_map is read-only ------------------------------------------------------------------
+
+
+def test_solid_map_is_read_only(world):
+    m = world.solid_map
+    assert not m.flags.writeable
+    with pytest.raises(ValueError):
+        m[30, 30] = 1
+    world.solid_map = m  # the round trip still works
+    edited = m.copy()
+    edited[30, 30] = 1
+    world.solid_map = edited
+    assert world.solid_map[30, 30] == 1
+
+
+# ---- 4. step types, truthiness ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", ["0.01", b"0.01", None, [0.01], 1j])
+def test_step_rejects_non_real(world, bad):
+    with pytest.raises(TypeError):
+        world.step(bad)
+    assert world.time == 0.0
+
+
+def test_step_accepts_real_numbers(world):
+    world.step(np.float32(0.01))
+    world.step(np.float64(0.01))
+    world.step(1)
+    assert world.time == pytest.approx(1.02)
+
+
+def test_empty_world_is_truthy(world):
+    assert len(world) == 0
+    assert bool(world) is True
+    world.add_rect(0.1, 0.1, 0.2, 0.2)
+    assert bool(world) is True
+
+
+# ---- 9. J docstring ---------------------------------------------------------------------------
+
+
+def test_j_docstring_mentions_snow_plastic_jp():
+    doc = mpm.World.j.__doc__
+    assert "Jp" in doc and "snow" in doc.lower()
+# ---- 5. material fields come from C ------------------------------------------------------------
+
+
+def test_material_fields_match_the_c_struct():
+    c_fields = [f for f, _ in ffi.typeof("mpmMaterialDef").fields]
+    import dataclasses
+    assert [f.name for f in dataclasses.fields(mpm.Material)] == c_fields
+
+
+def test_sand_preset_keeps_wall_friction(world):
+    sand = mpm.Material.sand()
+    assert sand.wall_friction == pytest.approx(0.6)
+    world.set_material(mpm.SAND, sand)
+    assert world.material(mpm.SAND).wall_friction == pytest.approx(0.6)
+    assert world.material(mpm.SAND) == sand
+    world.set_material(mpm.SAND, sand.replace(wall_friction=0.25))
+    assert world.material(mpm.SAND).wall_friction == 0.25
+
+
+# ---- 7. messages without the C status prefix ----------------------------------------------------
+
+
+def test_messages_have_no_c_status_prefix(world):
+    world.close()
+    with pytest.raises(mpm.NullArgumentError) as e:
+        world.step(0.01)
+    assert str(e.value) == "the world is closed"
+
+
+def test_material_error_message(world):
+    world.add_rect(0.1, 0.1, 0.2, 0.2, material=mpm.WATER)
+    with pytest.raises(mpm.MaterialError) as e:
+        world.set_material(mpm.WATER, mpm.Material.sand())
+    assert str(e.value) == "material 0 is in use by particles and cannot change model"
+    assert e.value.status_name == "unknown material"
+
+
+# ---- 6. world definition checks by C ----------------------------------------------------------
+
+
+def test_world_definition_reason_comes_from_c():
+    with pytest.raises(mpm.InvalidArgumentError) as e:
+        mpm.World(grid=(100000, 100000))
+    msg = str(e.value)
+    assert "16384" in msg and "100000" in msg and "rejected" not in msg
+    with pytest.raises(mpm.InvalidArgumentError, match="threads"):
+        mpm.World(threads=5000)
+    with pytest.raises(mpm.InvalidArgumentError, match="material 0"):
+        mpm.World(materials={0: mpm.Material.water(bulk_modulus=-1)})
+
+
+# ---- 8. empty lists, float64 positions --------------------------------------------------------
+
+
+def test_add_empty_list(world):
+    assert world.add_particles([]) == 0
+    assert world.add_particles([], velocities=[]) == 0
+    assert world.add_particles(np.zeros((0, 2))) == 0
+    assert world.count() == 0
+
+
+def test_positions_float64(world):
+    xy = np.array([[0.123456789012, 0.5], [0.3, 0.7000000001]])
+    world.add_particles(xy)
+    p64 = world.positions(dtype=np.float64)
+    assert p64.dtype == np.float64 and p64.shape == (2, 2)
+    assert np.array_equal(p64, xy.astype(np.float32).astype(np.float64))  # stored from float32 input
+    assert world.positions().dtype == np.float32
+    world.step(0.01)
+    p64, p32 = world.positions(dtype="float64"), world.positions()
+    assert np.array_equal(p64.astype(np.float32), p32)
+    out = np.zeros((5, 2))
+    assert world.positions(out=out, dtype=np.float64).base is out
+    with pytest.raises(TypeError):
+        world.positions(out=np.zeros((5, 2), np.float32), dtype=np.float64)
+    with pytest.raises(TypeError):
+        world.positions(dtype=np.int32)
+
+
