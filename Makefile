@@ -29,7 +29,7 @@ LIB_SO  := $(BUILD)/libmpm.so
 PC      := $(BUILD)/libmpm.pc
 INCLUDE := libmpm/include
 
-.PHONY: all lib deps deps-check test test-c test-readme examples install clean play bench
+.PHONY: all lib deps deps-check deps-game test test-c test-readme examples install clean play bench
 all: lib
 lib: $(LIB_A) $(LIB_SO) $(PC)
 
@@ -68,9 +68,11 @@ install: lib
 # recommends; libomp for clang's -fopenmp). valgrind: `make valgrind`.
 # libsdl2-image-dev: the game's PNG screenshots (IMG_SavePNG).
 DEB_PKGS := check pkg-config libsdl2-dev libsdl2-image-dev python3-venv python3-dev clang libclang-rt-14-dev libomp-dev valgrind
+# The game needs only these (make play installs no test toolchain): deps-game.
+GAME_DEB_PKGS := pkg-config libsdl2-dev libsdl2-image-dev
 deps: $(VENV)/.ok deps-check
-deps-check:
-	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+deps-check deps-game:
+	@missing=""; for p in $(if $(filter deps-game,$@),$(GAME_DEB_PKGS),$(DEB_PKGS)); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing Debian packages:$$missing"; \
 	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \

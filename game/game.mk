@@ -1,5 +1,5 @@
 # TaiCro, the game. Included by the root Makefile, which defines CC,
-# WARN, BUILD, LIB_A, INCLUDE and deps-check.
+# WARN, BUILD, LIB_A, INCLUDE, deps-check and deps-game.
 #   make game         build $(BUILD)/taicro
 #   make play         build and run it in a window
 #   make test-game    loader/unit tests, the screenshot writer's test, every level's
@@ -21,7 +21,7 @@ GAME_SHOTS    := docs/screenshots
 
 game: $(TAICRO)
 
-$(TAICRO): $(GAME_SRC) $(GAME_HDR) $(LIB_A) libmpm/include/mpm.h | deps-check
+$(TAICRO): $(GAME_SRC) $(GAME_HDR) $(LIB_A) libmpm/include/mpm.h | deps-game
 	$(CC) $(GAME_CFLAGS) $(GAME_SRC) $(LIB_A) $(GAME_SDL) -fopenmp -lm -o $@
 
 # The unit tests cover the SDL-free, libmpm-free modules and run under the
@@ -31,7 +31,7 @@ $(GAME_UNITS): game/test_units.c $(GAME_CORE_SRC) $(GAME_HDR)
 	$(CC) $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all game/test_units.c $(GAME_CORE_SRC) -lm -o $@
 
 # The screenshot writer: PNG and BMP written and read back through SDL2_image and SDL.
-$(GAME_IMGTEST): game/test_image.c game/image.c game/image.h | deps-check
+$(GAME_IMGTEST): game/test_image.c game/image.c game/image.h | deps-game
 	@mkdir -p $(BUILD)
 	$(CC) $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all game/test_image.c game/image.c $(GAME_SDL) -o $@
 

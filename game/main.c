@@ -602,6 +602,18 @@ static int run_window(App *app)
         fprintf(stderr, "taicro: SDL_Init failed: %s\n", SDL_GetError());
         return 2;
     }
+    /* With no display SDL falls back to a driver that shows nothing
+     * (offscreen, dummy): the game would then run unseen. Only a caller who
+     * asked for such a driver (SDL_VIDEODRIVER) gets it. */
+    const char *drv = SDL_GetCurrentVideoDriver();
+    if (drv && (!strcmp(drv, "offscreen") || !strcmp(drv, "dummy")) && !getenv("SDL_VIDEODRIVER")) {
+        fprintf(stderr,
+                "taicro: no display to open a window on (SDL chose its \"%s\" video driver): run it in a desktop "
+                "session, or set DISPLAY (X11) or WAYLAND_DISPLAY; --headless plays without a window\n",
+                drv);
+        SDL_Quit();
+        return 2;
+    }
     SDL_Window *win = SDL_CreateWindow("TaiCro", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, WIN_W, WIN_H,
                                        SDL_WINDOW_RESIZABLE);
     if (!win) {

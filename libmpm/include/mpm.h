@@ -148,7 +148,7 @@ typedef struct mpmStats {
     float max_speed;       /**< largest particle speed, m/s (saturates at FLT_MAX, never +Inf) */
     double kinetic_energy; /**< sum of m v^2 / 2 over particles (translational), J per metre of depth */
     double total_mass;     /**< sum of particle masses, kg per metre of depth */
-    float min_j;           /**< smallest volume ratio J = det F (or the fluid J) */
+    float min_j;           /**< smallest volume ratio J (as mpm_particles_get_j reports it) */
     float max_j;           /**< largest volume ratio J */
 } mpmStats;
 
@@ -236,7 +236,8 @@ MPM_API int mpm_particles_get_positions_f64(const mpmWorld *world, double *out, 
 MPM_API int mpm_particles_get_velocities(const mpmWorld *world, float *out, int max);
 /** Copy material ids (one byte each) like mpm_particles_get_positions. */
 MPM_API int mpm_particles_get_materials(const mpmWorld *world, uint8_t *out, int max);
-/** Copy volume ratios J (det F, or the fluid J) like mpm_particles_get_positions. */
+/** Copy volume ratios J like mpm_particles_get_positions: the tracked J of a fluid, det F of an
+ *  elastic or sand particle, det F times the plastic Jp of snow. */
 MPM_API int mpm_particles_get_j(const mpmWorld *world, float *out, int max);
 /** Copy deformation gradients (4 floats each, row-major F00 F01 F10 F11; identity for fluids). */
 MPM_API int mpm_particles_get_deformation(const mpmWorld *world, float *out, int max);
