@@ -51,6 +51,11 @@ __all__ = [
     "Boundary",
     "Status",
     "mask",
+    "solid_mask",
+    "Mask",
+    "SolidMask",
+    "MaterialId",
+    "ALL",
     "version",
     "WATER",
     "SAND",
@@ -76,18 +81,105 @@ __version__ = version
 
 #: Number of material slots in a world (ids 0 .. MAX_MATERIALS-1).
 MAX_MATERIALS: int = int(lib.MPM_MAX_MATERIALS)
-#: Material mask selecting every material.
-MASK_ALL: int = int(lib.MPM_MASK_ALL)
+
+
+class MaterialId(int):
+    """A material id, 0 .. MAX_MATERIALS-1.  Where a mask is expected it selects
+    that one material; ``WATER | SAND`` is a :class:`Mask`."""
+
+    _names: dict = {}
+
+    def __repr__(self) -> str:
+        name = MaterialId._names.get(int(self))
+        return "mpm." + name if name else "mpm.MaterialId(%d)" % int(self)
+
+    def __or__(self, other: object) -> "Mask":
+        return Mask(int(Mask(1 << int(self))) | int(_as_mask(other)))
+
+    __ror__ = __or__
+
+
+class Mask(int):
+    """A set of materials as a bit mask (bit m selects material id m): build it
+    with :func:`mask`, ``WATER | SAND``, or ``Mask(bits)`` from raw bits.  A bare
+    int is not taken as a mask, so that a material id cannot be misread as one."""
+
+    def __new__(cls, bits: int = 0) -> "Mask":
+        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)):
+            raise TypeError("Mask(bits) takes an integer bit mask, got %r" % (bits,))
+        if not 0 <= int(bits) <= 0xFFFFFFFF:
+            raise InvalidArgumentError("a mask has 32 bits: got %d" % int(bits))
+        return super().__new__(cls, int(bits))
+
+    def __or__(self, other: object) -> "Mask":
+        return Mask(int(self) | int(_as_mask(other)))
+
+    __ror__ = __or__
+
+    def __and__(self, other: object) -> "Mask":
+        return Mask(int(self) & int(_as_mask(other)))
+
+    __rand__ = __and__
+
+    def __contains__(self, material: object) -> bool:
+        return bool((int(self) >> _material_id(material)) & 1)
+
+    @property
+    def materials(self) -> Tuple[int, ...]:
+        """The material ids the mask selects."""
+        return tuple(m for m in range(32) if (int(self) >> m) & 1)
+
+    def __repr__(self) -> str:
+        if int(self) == 0xFFFFFFFF:
+            return "mpm.ALL"
+        return "mpm.mask(%s)" % ", ".join(repr(MaterialId(m)) if m < MAX_MATERIALS else str(m) for m in self.materials)
+
+
+class SolidMask(int):
+    """A set of solid tags as a bit mask, for the ``where`` argument of the solid
+    edits (bit t selects cells whose tag is t): :func:`solid_mask`, or
+    :data:`SOLID_ANY`."""
+
+    def __new__(cls, bits: int = 0) -> "SolidMask":
+        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)):
+            raise TypeError("SolidMask(bits) takes an integer bit mask, got %r" % (bits,))
+        if not 0 <= int(bits) <= 0xFFFFFFFF:
+            raise InvalidArgumentError("a solid mask has 32 bits: got %d" % int(bits))
+        return super().__new__(cls, int(bits))
+
+    def __or__(self, other: object) -> "SolidMask":
+        return SolidMask(int(self) | int(_as_where(other)))
+
+    __ror__ = __or__
+
+    @property
+    def tags(self) -> Tuple[int, ...]:
+        """The solid tags the mask selects."""
+        return tuple(t for t in range(32) if (int(self) >> t) & 1)
+
+    def __repr__(self) -> str:
+        return "mpm.SOLID_ANY" if int(self) == 0xFFFFFFFF else "mpm.solid_mask(%s)" % ", ".join(map(str, self.tags))
+
+
+#: What a ``mask`` argument takes: a Mask, a material id, or a sequence of ids.
+MaskLike = Union[Mask, MaterialId, Sequence[int]]
+#: What a ``where`` argument takes: a SolidMask or a sequence of tags.
+WhereLike = Union[SolidMask, Sequence[int]]
+
+#: Material mask selecting every material (also :data:`ALL`).
+MASK_ALL: Mask = Mask(int(lib.MPM_MASK_ALL))
+ALL: Mask = MASK_ALL
 #: Solid tag of the domain border ring.
 SOLID_BORDER: int = int(lib.MPM_SOLID_BORDER)
 #: Solid tag mask selecting every tag (for the ``where`` argument of solid edits).
-SOLID_ANY: int = int(lib.MPM_SOLID_ANY)
+SOLID_ANY: SolidMask = SolidMask(int(lib.MPM_SOLID_ANY))
 
 #: Material ids of the default material table.
-WATER: int = int(lib.MPM_WATER)
-SAND: int = int(lib.MPM_SAND)
-JELLY: int = int(lib.MPM_JELLY)
-SNOW: int = int(lib.MPM_SNOW)
+WATER: MaterialId = MaterialId(int(lib.MPM_WATER))
+SAND: MaterialId = MaterialId(int(lib.MPM_SAND))
+JELLY: MaterialId = MaterialId(int(lib.MPM_JELLY))
+SNOW: MaterialId = MaterialId(int(lib.MPM_SNOW))
+MaterialId._names.update({int(WATER): "WATER", int(SAND): "SAND", int(JELLY): "JELLY", int(SNOW): "SNOW"})
 
 _U32_MAX = 0xFFFFFFFF
 _INT_MIN, _INT_MAX = -(2**31), 2**31 - 1
@@ -265,11 +357,35 @@ def _integer(name: str, value: int, lo: int, hi: int, error: Optional[type] = No
 
 
 def _material_id(value: int) -> int:
+    if isinstance(value, (Mask, SolidMask)):
+        raise TypeError("material must be one material id, got the mask %r" % (value,))
     return _integer("material", value, 0, MAX_MATERIALS - 1, MaterialError)
 
 
-def _mask(value: int, name: str = "mask") -> int:
-    return _integer(name, value, 0, _U32_MAX)
+def _as_mask(value: object, name: str = "mask") -> Mask:
+    """A material mask from a Mask, a material id, or a sequence of ids; never
+    from a bare int (which would read a material id as bits)."""
+    if isinstance(value, Mask):
+        return value
+    if isinstance(value, MaterialId):
+        return Mask(1 << int(value))
+    if isinstance(value, (list, tuple)):
+        return mask(*value)
+    raise TypeError("%s must be a material mask: mpm.mask(mpm.WATER, ...), a material id such as mpm.SAND, "
+                    "a sequence of ids, or mpm.ALL; got %r (a bare int is not taken as a mask)" % (name, value))
+
+
+def _mask(value: object, name: str = "mask") -> int:
+    return int(_as_mask(value, name))
+
+
+def _as_where(value: object) -> SolidMask:
+    if isinstance(value, SolidMask):
+        return value
+    if isinstance(value, (list, tuple)):
+        return solid_mask(*value)
+    raise TypeError("where must be a solid tag mask: mpm.solid_mask(tag, ...), a sequence of tags, or "
+                    "mpm.SOLID_ANY; got %r (a bare int is not taken as a mask)" % (value,))
 
 
 def _points(name: str, data: ArrayLike) -> np.ndarray:
@@ -296,15 +412,24 @@ def _f32_shortest(x: float) -> float:
     return float(np.format_float_positional(np.float32(x), unique=True, trim="-"))
 
 
-def mask(*materials: int) -> int:
+def mask(*materials: int) -> Mask:
     """Material mask selecting the given material ids, e.g. ``mask(WATER, SAND)``.
 
-    ``mask()`` selects nothing; use :data:`MASK_ALL` for every material.
+    ``mask()`` selects nothing; use :data:`ALL` for every material.
     """
     m = 0
     for mid in materials:
         m |= 1 << _material_id(mid)
-    return m
+    return Mask(m)
+
+
+def solid_mask(*tags: int) -> SolidMask:
+    """Solid tag mask selecting the given tags (0 = empty, 1..30, 31 = border),
+    for the ``where`` argument of the solid edits; ``solid_mask()`` selects nothing."""
+    m = 0
+    for t in tags:
+        m |= 1 << _integer("tag", t, 0, 31)
+    return SolidMask(m)
 
 
 # ---------------------------------------------------------------------------
@@ -893,37 +1018,37 @@ class World:
             _integer("seed", seed, 0, _U32_MAX),
         )
 
-    def erase_circle(self, cx: float, cy: float, r: float, mask: int = MASK_ALL) -> int:
+    def erase_circle(self, cx: float, cy: float, r: float, mask: MaskLike = MASK_ALL) -> int:
         """Remove particles of ``mask`` inside the disk.  Returns how many were removed."""
         return self._call(lib.mpm_particles_erase_circle, _finite("cx", cx), _finite("cy", cy),
                           _finite("r", r), _mask(mask))
 
-    def erase_rect(self, x0: float, y0: float, x1: float, y1: float, mask: int = MASK_ALL) -> int:
+    def erase_rect(self, x0: float, y0: float, x1: float, y1: float, mask: MaskLike = MASK_ALL) -> int:
         """Remove particles of ``mask`` inside ``[x0,x1] x [y0,y1]``.  Returns how many were removed."""
         return self._call(lib.mpm_particles_erase_rect, _finite("x0", x0), _finite("y0", y0),
                           _finite("x1", x1), _finite("y1", y1), _mask(mask))
 
-    def convert_circle(self, cx: float, cy: float, r: float, material: int, mask: int = MASK_ALL) -> int:
+    def convert_circle(self, cx: float, cy: float, r: float, material: int, mask: MaskLike = MASK_ALL) -> int:
         """Change particles of ``mask`` inside the disk to ``material``.  Returns how many changed."""
         return self._call(lib.mpm_particles_convert_circle, _finite("cx", cx), _finite("cy", cy),
                           _finite("r", r), _mask(mask), _material_id(material))
 
     def convert_rect(self, x0: float, y0: float, x1: float, y1: float, material: int,
-                     mask: int = MASK_ALL) -> int:
+                     mask: MaskLike = MASK_ALL) -> int:
         """Change particles of ``mask`` inside the rectangle to ``material``.  Returns how many changed."""
         return self._call(lib.mpm_particles_convert_rect, _finite("x0", x0), _finite("y0", y0),
                           _finite("x1", x1), _finite("y1", y1), _mask(mask), _material_id(material))
 
-    def count(self, mask: int = MASK_ALL) -> int:
+    def count(self, mask: MaskLike = MASK_ALL) -> int:
         """Number of particles whose material is in ``mask``."""
         return self._call(lib.mpm_particles_count, _mask(mask))
 
-    def count_in_rect(self, x0: float, y0: float, x1: float, y1: float, mask: int = MASK_ALL) -> int:
+    def count_in_rect(self, x0: float, y0: float, x1: float, y1: float, mask: MaskLike = MASK_ALL) -> int:
         """Number of particles of ``mask`` inside ``[x0,x1] x [y0,y1]`` (e.g. goal detection)."""
         return self._call(lib.mpm_particles_count_in_rect, _finite("x0", x0), _finite("y0", y0),
                           _finite("x1", x1), _finite("y1", y1), _mask(mask))
 
-    def count_in_circle(self, cx: float, cy: float, r: float, mask: int = MASK_ALL) -> int:
+    def count_in_circle(self, cx: float, cy: float, r: float, mask: MaskLike = MASK_ALL) -> int:
         """Number of particles of ``mask`` inside the disk."""
         return self._call(lib.mpm_particles_count_in_circle, _finite("cx", cx), _finite("cy", cy),
                           _finite("r", r), _mask(mask))
@@ -999,7 +1124,7 @@ class World:
         return self._read(lib.mpm_particles_get_deformation, out, (2, 2), np.float32, "float")
 
     # grid ----------------------------------------------------------------------------------------
-    def mass_grid(self, mask: int = MASK_ALL, out: Optional[np.ndarray] = None) -> np.ndarray:
+    def mass_grid(self, mask: MaskLike = MASK_ALL, out: Optional[np.ndarray] = None) -> np.ndarray:
         """Mass of particles of ``mask`` splatted on cells, kg per cell, shape (height, width) float32.
 
         Row 0 is the bottom row (``grid[y, x]``); flip with ``grid[::-1]`` for an image.
@@ -1060,7 +1185,7 @@ class World:
         self._call(lib.mpm_solid_set_map, ffi.from_buffer("uint8_t[]", arr), arr.size)
 
     def set_solid_rect(self, x0: float, y0: float, x1: float, y1: float, tag: int = 1,
-                       where: int = SOLID_ANY) -> int:
+                       where: WhereLike = SOLID_ANY) -> int:
         """Set cells whose centre lies in the rectangle to ``tag`` (0 = clear, 1..30 = solid).
 
         Only cells whose current tag ``t`` has bit ``1 << t`` in ``where`` change;
@@ -1069,12 +1194,12 @@ class World:
         """
         return self._call(lib.mpm_solid_set_rect, _finite("x0", x0), _finite("y0", y0),
                           _finite("x1", x1), _finite("y1", y1), _integer("tag", tag, 0, 30),
-                          _mask(where, "where"))
+                          int(_as_where(where)))
 
-    def set_solid_circle(self, cx: float, cy: float, r: float, tag: int = 1, where: int = SOLID_ANY) -> int:
+    def set_solid_circle(self, cx: float, cy: float, r: float, tag: int = 1, where: WhereLike = SOLID_ANY) -> int:
         """Like :meth:`set_solid_rect` over the cells whose centre lies in the disk."""
         return self._call(lib.mpm_solid_set_circle, _finite("cx", cx), _finite("cy", cy),
-                          _finite("r", r), _integer("tag", tag, 0, 30), _mask(where, "where"))
+                          _finite("r", r), _integer("tag", tag, 0, 30), int(_as_where(where)))
 
     def solid_at(self, x: float, y: float) -> int:
         """Solid tag of the cell containing ``(x, y)`` metres (OutOfDomainError outside the domain)."""

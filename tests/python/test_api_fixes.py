@@ -166,3 +166,85 @@ def test_positions_float64(world):
         world.positions(dtype=np.int32)
 
 
+# ---- 2. masks ---------------------------------------------------------------------------------
+
+
+def _mixed(world):
+    world.add_rect(0.1, 0.1, 0.3, 0.3, material=mpm.WATER)
+    world.add_rect(0.6, 0.1, 0.8, 0.2, material=mpm.SAND)
+    water = int((world.materials() == mpm.WATER).sum())
+    sand = int((world.materials() == mpm.SAND).sum())
+    assert water != sand and water > 0 and sand > 0
+    return water, sand
+
+
+def test_material_ids_are_accepted_as_masks(world):
+    water, sand = _mixed(world)
+    assert world.count(mpm.WATER) == water
+    assert world.count(mpm.SAND) == sand
+    assert world.count(mpm.mask(mpm.WATER, mpm.SAND)) == water + sand
+    assert world.count(mpm.WATER | mpm.SAND) == water + sand
+    assert world.count([mpm.WATER, mpm.SAND]) == water + sand
+    assert world.count((mpm.SAND,)) == sand
+    assert world.count(mpm.Mask(0b10)) == sand  # explicit raw bits
+    assert world.count(mpm.ALL) == world.count() == water + sand
+    assert world.count(mpm.mask()) == 0 and world.count([]) == 0
+    assert world.count_in_rect(0, 0, 1, 1, mpm.SAND) == sand
+    assert world.count_in_circle(0.2, 0.2, 0.3, [mpm.WATER]) == water
+    assert world.mass_grid(mpm.SAND).sum() > 0 and world.mass_grid(mpm.mask()).sum() == 0
+    assert world.convert_rect(0, 0, 1, 1, material=mpm.SNOW, mask=mpm.SAND) == sand
+    assert world.erase_rect(0, 0, 1, 1, mask=mpm.SNOW) == sand
+    assert world.erase_circle(0.2, 0.2, 0.3, mask=[mpm.WATER]) == water
+
+
+def test_mask_type():
+    m = mpm.mask(mpm.WATER, mpm.SAND)
+    assert isinstance(m, mpm.Mask) and int(m) == 0b11
+    assert mpm.SAND in m and mpm.JELLY not in m
+    assert m.materials == (0, 1)
+    assert mpm.ALL == mpm.MASK_ALL == 0xFFFFFFFF and isinstance(mpm.ALL, mpm.Mask)
+    assert isinstance(mpm.WATER, mpm.MaterialId) and mpm.WATER == 0
+    assert repr(mpm.SAND) == "mpm.SAND" and "SAND" in repr(m)
+    assert mpm.mask(9) == mpm.Mask(1 << 9)
+
+
+@pytest.mark.parametrize("bad", [0, 1, 5, np.int64(2), True, 1.0, "water"])
+def test_bare_int_mask_is_refused(world, bad):
+    for call in (lambda: world.count(bad),
+                 lambda: world.count_in_rect(0, 0, 1, 1, bad),
+                 lambda: world.count_in_circle(0.5, 0.5, 0.1, bad),
+                 lambda: world.erase_rect(0, 0, 1, 1, mask=bad),
+                 lambda: world.erase_circle(0.5, 0.5, 0.1, mask=bad),
+                 lambda: world.convert_rect(0, 0, 1, 1, material=1, mask=bad),
+                 lambda: world.convert_circle(0.5, 0.5, 0.1, material=1, mask=bad),
+                 lambda: world.mass_grid(bad)):
+        with pytest.raises(TypeError, match=r"mpm\.mask\("):
+            call()
+
+
+def test_mask_is_not_a_material_id(world):
+    with pytest.raises(TypeError):
+        world.add_rect(0.1, 0.1, 0.3, 0.3, material=mpm.mask(mpm.SAND))
+    with pytest.raises(mpm.MaterialError):
+        world.count([mpm.WATER, 16])
+    with pytest.raises(TypeError):
+        world.count(mpm.solid_mask(1))
+
+
+def test_solid_where_masks(world):
+    assert world.set_solid_rect(0.2, 0.2, 0.4, 0.4, tag=5) > 0
+    n5 = int((world.solid_map == 5).sum())
+    # bare ints are refused: where=5 used to select tags 0 and 2 (bits), changing nothing
+    with pytest.raises(TypeError, match=r"mpm\.solid_mask\("):
+        world.set_solid_circle(0.3, 0.3, 0.3, tag=0, where=5)
+    with pytest.raises(TypeError):
+        world.set_solid_rect(0, 0, 1, 1, tag=0, where=mpm.mask(mpm.WATER))
+    assert world.set_solid_circle(0.3, 0.3, 0.3, tag=0, where=mpm.solid_mask(5)) == n5
+    assert world.set_solid_rect(0.2, 0.2, 0.4, 0.4, tag=6, where=[0]) == n5
+    assert world.set_solid_rect(0.2, 0.2, 0.4, 0.4, tag=7, where=mpm.SOLID_ANY) == n5
+    assert world.set_solid_rect(0.2, 0.2, 0.4, 0.4, tag=0, where=mpm.solid_mask()) == 0
+    assert isinstance(mpm.SOLID_ANY, mpm.SolidMask) and mpm.SOLID_ANY == 0xFFFFFFFF
+    with pytest.raises(mpm.InvalidArgumentError):
+        mpm.solid_mask(32)
+
+

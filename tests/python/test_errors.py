@@ -173,10 +173,12 @@ def test_bad_scalar_arguments(world):
         world.add_rect(0.1, 0.1, 0.5, 0.5, per_cell=65)
     with pytest.raises(mpm.InvalidArgumentError):
         world.add_rect(0.1, 0.1, 0.5, 0.5, seed=-1)
-    with pytest.raises(mpm.InvalidArgumentError):
+    with pytest.raises(TypeError):
         world.count(mask=-1)
     with pytest.raises(mpm.InvalidArgumentError):
-        world.count(mask=1 << 32)
+        mpm.Mask(-1)
+    with pytest.raises(mpm.InvalidArgumentError):
+        mpm.Mask(1 << 32)
     with pytest.raises(mpm.InvalidArgumentError):
         world.add_particles([[0.5, 0.5]], volume=0.0)
     with pytest.raises(mpm.InvalidArgumentError):

@@ -129,7 +129,7 @@ def test_erase_counts(world):
     expect = int((in_rect & ~(in_disk & (mats == mpm.WATER))).sum())
     assert world.erase_rect(0.1, 0.6, 0.3, 0.9) == expect > 0
     assert world.count() == 2000 - expect_water - expect
-    assert world.erase_rect(0.0, 0.0, 1.0, 1.0, mask=0) == 0
+    assert world.erase_rect(0.0, 0.0, 1.0, 1.0, mask=mpm.mask()) == 0
     rest = world.count()
     assert world.erase_rect(0.0, 0.0, 1.0, 1.0) == rest and world.count() == 0
 

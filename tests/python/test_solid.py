@@ -23,9 +23,9 @@ def test_set_solid_rect_tags_cells_by_centre_and_row0_is_bottom(world):
     assert world.solid_at(15.5 * dx, 3.5 * dx) == 5 and world.solid_at(15.5 * dx, 60.5 * dx) == 0
     assert world.solid_at(0.1 * dx, 0.5) == mpm.SOLID_BORDER
     # where= limits the change to cells of some tags
-    assert world.set_solid_rect(0, 0, 1, 1, tag=7, where=1 << 5) == 30
+    assert world.set_solid_rect(0, 0, 1, 1, tag=7, where=mpm.solid_mask(5)) == 30
     assert (world.solid_map == 7).sum() == 30
-    assert world.set_solid_rect(0, 0, 1, 1, tag=0, where=1 << 5) == 0
+    assert world.set_solid_rect(0, 0, 1, 1, tag=0, where=mpm.solid_mask(5)) == 0
     assert world.set_solid_rect(0, 0, 1, 1, tag=0) == 30  # clear all (border untouched)
     assert (world.solid_map[1:-1, 1:-1] == 0).all() and (world.solid_map[0] == mpm.SOLID_BORDER).all()
 
