@@ -99,17 +99,21 @@ class MaterialId(int):
     __ror__ = __or__
 
 
-class Mask(int):
+class _Bits(int):
+    """A 32-bit mask; built only from an integer (not a bool) in 0 .. 2^32 - 1."""
+
+    def __new__(cls, bits: int = 0):
+        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)):
+            raise TypeError("%s(bits) takes an integer bit mask, got %r" % (cls.__name__, bits))
+        if not 0 <= int(bits) <= 0xFFFFFFFF:
+            raise InvalidArgumentError("a %s has 32 bits: got %d" % (cls.__name__, int(bits)))
+        return super().__new__(cls, int(bits))
+
+
+class Mask(_Bits):
     """A set of materials as a bit mask (bit m selects material id m): build it
     with :func:`mask`, ``WATER | SAND``, or ``Mask(bits)`` from raw bits.  A bare
     int is not taken as a mask, so that a material id cannot be misread as one."""
-
-    def __new__(cls, bits: int = 0) -> "Mask":
-        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)):
-            raise TypeError("Mask(bits) takes an integer bit mask, got %r" % (bits,))
-        if not 0 <= int(bits) <= 0xFFFFFFFF:
-            raise InvalidArgumentError("a mask has 32 bits: got %d" % int(bits))
-        return super().__new__(cls, int(bits))
 
     def __or__(self, other: object) -> "Mask":
         return Mask(int(self) | int(_as_mask(other)))
@@ -135,17 +139,10 @@ class Mask(int):
         return "mpm.mask(%s)" % ", ".join(repr(MaterialId(m)) if m < MAX_MATERIALS else str(m) for m in self.materials)
 
 
-class SolidMask(int):
+class SolidMask(_Bits):
     """A set of solid tags as a bit mask, for the ``where`` argument of the solid
     edits (bit t selects cells whose tag is t): :func:`solid_mask`, or
     :data:`SOLID_ANY`."""
-
-    def __new__(cls, bits: int = 0) -> "SolidMask":
-        if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)):
-            raise TypeError("SolidMask(bits) takes an integer bit mask, got %r" % (bits,))
-        if not 0 <= int(bits) <= 0xFFFFFFFF:
-            raise InvalidArgumentError("a solid mask has 32 bits: got %d" % int(bits))
-        return super().__new__(cls, int(bits))
 
     def __or__(self, other: object) -> "SolidMask":
         return SolidMask(int(self) | int(_as_where(other)))
