@@ -141,6 +141,8 @@ typedef struct mpmModelTraits {
     float cost;   /* a particle-substep's cost relative to an inviscid fluid's */
 } mpmModelTraits;
 mpmModelTraits mpm__model_traits(const mpmMaterialDef *m);
+/* The traits of every material slot of w, for loops over particles. */
+void mpm__traits_table(const mpmWorld *w, mpmModelTraits t[MPM_MAX_MATERIALS]);
 
 /* Volume ratio J of particle i of a model with traits t: det F (times Jp for
  * snow), or the tracked J of a fluid. */

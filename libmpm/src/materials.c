@@ -31,6 +31,10 @@ mpmModelTraits mpm__model_traits(const mpmMaterialDef *m) {
     return t;
 }
 
+void mpm__traits_table(const mpmWorld *w, mpmModelTraits t[MPM_MAX_MATERIALS]) {
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) t[m] = mpm__model_traits(&w->def.materials[m]);
+}
+
 /* ---- presets ------------------------------------------------------------ */
 
 static mpmMaterialDef material_blank(mpmModel model, float density) {

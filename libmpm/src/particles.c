@@ -238,7 +238,9 @@ static int convert(mpmWorld *w, const mpmShape *s, uint32_t mask, int material) 
     if ((st = check_material(w, material)) != MPM_OK) return st;
     mpmParticles *p = &w->p;
     const mpmModel to = w->def.materials[material].model;
-    const mpmModelTraits tt = mpm__model_traits(&w->def.materials[material]);
+    mpmModelTraits traits[MPM_MAX_MATERIALS];
+    mpm__traits_table(w, traits);
+    const mpmModelTraits tt = traits[material];
     int n = 0;
     for (int i = 0; i < p->count; i++) {
         if (!((mask >> p->mat[i]) & 1u) || !mpm__shape_contains(s, p->x[i], p->y[i]) || p->mat[i] == material) continue;
@@ -246,8 +248,7 @@ static int convert(mpmWorld *w, const mpmShape *s, uint32_t mask, int material) 
         if (from->model != to) {
             /* Keep the volume ratio across the change of model; the shape
              * (deviatoric F) and the plastic history restart. */
-            const mpmModelTraits tf = mpm__model_traits(from);
-            float J = mpm__model_j(p, i, &tf);
+            float J = mpm__model_j(p, i, &traits[p->mat[i]]);
             if (!(J > 0.0f)) J = 1.0f;
             float r = tt.uses_f ? sqrtf(J) : 1.0f;
             p->f00[i] = r; p->f01[i] = 0.0f; p->f10[i] = 0.0f; p->f11[i] = r;
@@ -350,15 +351,12 @@ int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {
     return w->p.count;
 }
 
-static float particle_j(const mpmWorld *w, int i) {
-    const mpmModelTraits t = mpm__model_traits(&w->def.materials[w->p.mat[i]]);
-    return mpm__model_j(&w->p, i, &t);
-}
-
 int mpm_particles_get_j(const mpmWorld *w, float *out, int max) {
     int st = check_out(w, out, max);
     if (st != MPM_OK) return st;
-    for (int i = 0; i < w->p.count; i++) out[i] = particle_j(w, i);
+    mpmModelTraits t[MPM_MAX_MATERIALS];
+    mpm__traits_table(w, t);
+    for (int i = 0; i < w->p.count; i++) out[i] = mpm__model_j(&w->p, i, &t[w->p.mat[i]]);
     return w->p.count;
 }
 

@@ -14,10 +14,8 @@ void mpm__refresh_stats(mpmWorld *w) {
      * skipped by both), a few cycles a particle. */
     double dens[MPM_MAX_MATERIALS];
     mpmModelTraits traits[MPM_MAX_MATERIALS];
-    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
-        dens[m] = w->def.materials[m].density;
-        traits[m] = mpm__model_traits(&w->def.materials[m]);
-    }
+    mpm__traits_table(w, traits);
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) dens[m] = w->def.materials[m].density;
     double ke = 0.0, mass = 0.0, vmax2 = 0.0;
     float jmin = 1.0f, jmax = 1.0f;
     if (p->count > 0) jmin = 1e30f, jmax = -1e30f;
