@@ -9,6 +9,8 @@ VENV    := .venv
 PY      := $(VENV)/bin/python
 
 # Library flags: strict C99, no -ffast-math (it removes the NaN checks the step relies on).
+# -ffp-contract=off: no fused multiply-add, so every build (GCC or clang, any -march)
+# rounds alike and gives the same bits (GCC's -std=c99 implies it; clang's default does not).
 # -fno-math-errno only says libmpm never reads errno: sqrtf becomes one instruction
 # (same correctly rounded result), so the per-material batch loops vectorise.
 # -fno-trapping-math only says libmpm never reads or traps on the FP exception
@@ -19,7 +21,7 @@ PY      := $(VENV)/bin/python
 WARN    := -std=c99 -Wall -Wextra -Wpedantic
 OPT     ?= -O3
 ARCH    ?= $(shell $(CC) -march=native -E -x c /dev/null >/dev/null 2>&1 && echo -march=native)
-CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -fno-math-errno -fno-trapping-math -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
+CFLAGS_LIB := $(WARN) $(OPT) $(ARCH) -ffp-contract=off -fno-math-errno -fno-trapping-math -fopenmp -fPIC -fvisibility=hidden -Ilibmpm/include -Ilibmpm/src
 LDLIBS_LIB := -fopenmp -lm
 
 LIB_SRC := $(wildcard libmpm/src/*.c)
@@ -36,9 +38,8 @@ lib: $(LIB_A) $(LIB_SO) $(PC)
 $(BUILD)/obj/%.o: libmpm/src/%.c libmpm/include/mpm.h $(wildcard libmpm/src/*.h) | $(BUILD)/obj
 	$(CC) $(CFLAGS_LIB) -c $< -o $@
 
-# the AVX2 copies #include their baseline file (see libmpm/src/internal.h)
-$(BUILD)/obj/step_avx2.o: libmpm/src/step.c
-$(BUILD)/obj/materials_avx2.o: libmpm/src/materials.c
+# the AVX2 copy of the batch kernels #includes them (see libmpm/src/kernels.h)
+$(BUILD)/obj/kernels_avx2.o: libmpm/src/p2g_batch.c libmpm/src/g2p_batch.c
 
 $(BUILD)/obj:
 	mkdir -p $@
@@ -103,7 +104,7 @@ test-c: $(BUILD)/test_mpm $(BUILD)/hello
 # Every suite that a fragment below defines joins `make test`. tests/stress/stress.mk
 # adds the stress cases, the Check suite under ASan+UBSan and valgrind; fuzz/fuzz.mk
 # the two 60 s libFuzzer runs.
-TEST_SUITES := test-c $(if $(wildcard bindings/bindings.mk),test-python) $(if $(wildcard game/game.mk),test-game) \
+TEST_SUITES := test-c test-simd $(if $(wildcard bindings/bindings.mk),test-python) $(if $(wildcard game/game.mk),test-game) \
                $(if $(wildcard validation/validation.mk),test-accuracy) \
                $(if $(wildcard tests/stress/stress.mk),test-stress test-asan valgrind) \
                $(if $(wildcard fuzz/fuzz.mk),test-fuzz)
@@ -111,6 +112,11 @@ test: deps lib
 	@set -e; for t in $(TEST_SUITES); do echo "== $$t"; s=$$(date +%s); $(MAKE) --no-print-directory $$t; \
 	  echo "== $$t passed in $$(( $$(date +%s) - s )) s"; done
 	@echo "all test suites passed: $(TEST_SUITES)"
+
+# Every vector implementation and kernel copy gives the same bits (tests/simd/check.sh).
+.PHONY: test-simd
+test-simd: lib
+	@BUILD=$(BUILD) CC=$(CC) sh tests/simd/check.sh
 
 # ---- examples -------------------------------------------------------------
 EXAMPLES := $(BUILD)/dam_break $(BUILD)/hello

@@ -338,15 +338,48 @@ static void pair_ceiling(const char *only, int runs, const char *level) {
     }
 }
 
+/* The serve mode of bench/pair.py (-S scene -t threads): reads commands on
+ * stdin, one per line, and answers each on stdout: "new" builds a fresh world
+ * of the scene and steps its untimed frames ("ok"); "frame" steps one timed
+ * frame and prints its wall time in seconds; "hash" prints the state hash;
+ * end of input exits. Two builds serving the same scene can then be stepped
+ * frame by frame in turn, so both see the same spell of a shared machine. */
+static int serve(const Scene *sc, int threads, const char *level) {
+    mpmWorld *w = NULL;
+    char line[64];
+    while (fgets(line, sizeof line, stdin)) {
+        if (!strncmp(line, "new", 3)) {
+            mpm_world_destroy(w);
+            w = NULL;
+            if (sc->build(&w, threads, level) < 0) return 1;
+            for (int f = 0; f < sc->warm_frames; f++) check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+            printf("ok\n");
+        } else if (!strncmp(line, "frame", 5) && w) {
+            double t0 = omp_get_wtime();
+            check(mpm_world_step(w, sc->frame_dt), "mpm_world_step", w);
+            printf("%.9f\n", omp_get_wtime() - t0);
+        } else if (!strncmp(line, "hash", 4) && w) {
+            printf("%016llx\n", (unsigned long long)mpm_world_hash(w));
+        } else {
+            fprintf(stderr, "bench: serve: unknown command or no world: %s", line);
+            return 2;
+        }
+        fflush(stdout);
+    }
+    mpm_world_destroy(w);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     int runs = 7, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
-    const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv";
+    const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv", *served = NULL;
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);
         else if (!strcmp(argv[a], "-s") && a + 1 < argc) only = argv[++a];
         else if (!strcmp(argv[a], "-l") && a + 1 < argc) level = argv[++a];
         else if (!strcmp(argv[a], "-o") && a + 1 < argc) csv = argv[++a];
         else if (!strcmp(argv[a], "-p")) pair = 1;
+        else if (!strcmp(argv[a], "-S") && a + 1 < argc) served = argv[++a];
         else if (!strcmp(argv[a], "-t") && a + 1 < argc) {
             nthreads = 0;
             for (char *p = argv[++a]; *p && nthreads < MAX_THREADS;) {
@@ -355,7 +388,7 @@ int main(int argc, char **argv) {
                 else break;
             }
         } else {
-            fprintf(stderr, "usage: %s [-r runs] [-t 1,2] [-s water128,water256,mixed,sparse,game] [-l level] [-o csv] [-p]\n",
+            fprintf(stderr, "usage: %s [-r runs] [-t 1,2] [-s water128,water256,mixed,sparse,game] [-l level] [-o csv] [-p] [-S scene]\n",
                     argv[0]);
             return 2;
         }
@@ -363,6 +396,12 @@ int main(int argc, char **argv) {
     if (runs < 1) runs = 1;
     if (runs > MAX_RUNS) runs = MAX_RUNS;
     if (nthreads < 1) return 2;
+    if (served) {
+        for (int k = 0; k < NSCENES; k++)
+            if (!strcmp(scenes[k].name, served)) return serve(&scenes[k], threads[0], level);
+        fprintf(stderr, "bench: no scene %s\n", served);
+        return 2;
+    }
     if (pair) {
         printf("libmpm %s benchmark (OpenMP max %d, %d procs)\n", mpm_version(), omp_get_max_threads(), omp_get_num_procs());
         pair_ceiling(only, runs, level);

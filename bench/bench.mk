@@ -11,13 +11,16 @@
 #                      ONLY=dam_break (docs/accuracy/dam_break*.csv and
 #                      dam_break*.png); skipped with a message if Taichi cannot be
 #                      installed
-#   make bench-pair    build $(BUILD)/pair, the paired frame-by-frame A/B of two
-#                      builds of the library (bench/pair.c; see bench/README.md)
+#   make bench-pair REV=<git revision> [PAIR_ARGS="--scenes game --rounds 20"]
+#                      the paired frame-by-frame A/B of the library at REV against
+#                      the work tree's, every scene at 1 and 2 threads
+#                      (bench/pair.py; see bench/README.md)
 
 BENCH      := $(BUILD)/bench
 BENCH_ARGS ?=
 
-PAIR       := $(BUILD)/pair
+PAIR_REV_DIR := $(BUILD)/pair-rev
+PAIR_ARGS  ?=
 
 .PHONY: bench bench-build bench-peers bench-pair
 
@@ -31,12 +34,16 @@ $(BENCH): bench/bench.c $(BENCH_GAME_SRC) game/level.h game/play.h $(LIB_A) $(IN
 
 bench-build: $(BENCH)
 
-# dlopen's the libraries it compares, so it links no libmpm of its own
-$(PAIR): bench/pair.c $(INCLUDE)/mpm.h
-	@mkdir -p $(BUILD)
-	$(CC) $(WARN) -O2 -I$(INCLUDE) bench/pair.c -ldl -o $@
-
-bench-pair: $(PAIR) $(LIB_SO)
+# REV's library (its own sources and Makefile, from git archive) under the work
+# tree's bench.c and game code, so that only the library differs between A and B.
+bench-pair: $(BENCH)
+	@test -n "$(REV)" || { echo "bench-pair: give the revision to compare with, e.g. make bench-pair REV=HEAD~1"; exit 2; }
+	rm -rf $(PAIR_REV_DIR) && mkdir -p $(PAIR_REV_DIR)
+	git archive $(REV) libmpm Makefile | tar -x -C $(PAIR_REV_DIR)
+	$(MAKE) --no-print-directory -C $(PAIR_REV_DIR) -f Makefile build/libmpm.a
+	$(CC) $(WARN) -O2 -fopenmp -I$(PAIR_REV_DIR)/libmpm/include -Igame bench/bench.c $(BENCH_GAME_SRC) \
+	  $(PAIR_REV_DIR)/build/libmpm.a -fopenmp -lm -o $(BUILD)/bench-rev
+	python3 bench/pair.py $(BUILD)/bench-rev $(BENCH) $(PAIR_ARGS)
 
 bench: $(BENCH)
 	$(BENCH) -o $(BUILD)/bench.csv $(BENCH_ARGS)

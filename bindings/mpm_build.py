@@ -17,7 +17,7 @@ The sources found are copied into ``build/_libmpm/`` (keeping their
 modification times, so setuptools rebuilds when a source changes) and compiled
 from there with relative paths.
 
-Flags: ``-std=c99 -O3 -fno-math-errno -fno-trapping-math -fopenmp`` (as the
+Flags: ``-std=c99 -O3 -ffp-contract=off -fno-math-errno -fno-trapping-math -fopenmp`` (as the
 Makefile: sqrtf as one instruction, and selects may compute both sides, so the
 batch loops vectorise without AVX-512; results unchanged) and ``-fopenmp -lm`` at link time, never
 ``-ffast-math`` (the library's NaN checks rely on IEEE semantics).  Extra
@@ -149,7 +149,7 @@ def source_digest(libmpm_dir):
 
 
 def _compile_args():
-    args = ["-std=c99", "-O3", "-fno-math-errno", "-fno-trapping-math", "-fopenmp"]
+    args = ["-std=c99", "-O3", "-ffp-contract=off", "-fno-math-errno", "-fno-trapping-math", "-fopenmp"]
     extra = os.environ.get("MPM_EXTRA_CFLAGS", "").split()
     if any(a in ("-ffast-math", "-Ofast") for a in extra):
         raise RuntimeError("libmpm must not be built with -ffast-math/-Ofast (it removes the NaN checks)")
@@ -164,7 +164,7 @@ def build_ffi():
     # relative paths when run from bindings/ (setup.py, pip) keep objects under build/temp*/
     rel = os.path.relpath(stage, HERE) if os.path.abspath(os.getcwd()) == HERE else stage
     sources = sorted(glob.glob(os.path.join(rel, "src", "*.c")))
-    # the .c files too: step_avx2.c and materials_avx2.c #include step.c and materials.c
+    # the .c files too: kernels_avx2.c #includes p2g_batch.c and g2p_batch.c
     depends = sorted(glob.glob(os.path.join(rel, "src", "*.[ch]"))) + [os.path.join(rel, "include", "mpm.h")]
     with open(os.path.join(stage, "include", "mpm.h")) as f:
         header = f.read()

@@ -108,6 +108,7 @@ static mpmMaterialDef random_material(In *in) {
 
 /* Scratch buffers, sized per input by the world's capacity and grid. */
 #define MAXCAP 4096  /* capacity of the small worlds */
+#define STEP_BUDGET 200000LL /* particle-substeps an input may step (see the op loop) */
 #define MAXGRID 64   /* side of the small worlds */
 #define HUGECAP (1 << 20)
 static float *fbuf;  /* 4 floats per particle, or a grid's cells */
@@ -257,6 +258,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     mats = malloc(cap + 8);
     ORACLE(fbuf && dbuf && bbuf && mats);
 
+    /* At most STEP_BUDGET particle-substeps per input (the sum of count x
+     * substeps over its steps): under ASan and coverage a world of 4096
+     * particles at 300 substeps a step costs seconds, and an input's steps
+     * past this add time, not coverage; without the bound a loaded machine
+     * let single corpus inputs reach libFuzzer's per-input timeout. */
+    long long budget = STEP_BUDGET;
     for (op = 0; op < (huge ? 12 : 48) && in.n > 0; op++) {
         uint64_t h0 = mpm_world_hash(w);
         int n0 = mpm_particles_count(w, MPM_MASK_ALL);
@@ -383,7 +390,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             static const float dts[] = {1.0f / 60.0f, 1e-3f, 1e-5f, 0.1f, 0.0f, -1.0f, NAN, INFINITY, 1e30f, 1e-40f};
             float dt = dts[u8(&in) % 10];
             if (huge && n0 > 20000) break; /* keep each input fast */
+            if (budget <= 0) break;
             r = mpm_world_step(w, dt);
+            if (r > 0) budget -= (long long)r * (n0 > 0 ? n0 : 1);
             if (r >= 0) ORACLE(r <= got.max_substeps);
             if (!(dt > 0.0f) || !isfinite(dt)) ORACLE(r == MPM_ERR_INVALID);
             break;

@@ -21,7 +21,7 @@
  * exact for any finite region, so one far outside the domain holds nothing.
  *
  * The algorithm is MLS-MPM (Hu et al. 2018) with quadratic B-splines; see
- * libmpm/src/step.c for the four stages of a substep.
+ * libmpm/src/step.c for the phases of a substep and the files of its four stages.
  */
 #ifndef MPM_H
 #define MPM_H

@@ -1,6 +1,7 @@
 /* The bottom of the library: the version, status names, the per-world error
  * message and the lanes allocator. Calls nothing else in libmpm. */
-#include "internal.h"
+#include "core.h"
+#include "world.h"
 
 #include <stdarg.h>
 #include <stdint.h>

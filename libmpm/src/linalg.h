@@ -5,16 +5,10 @@
 #ifndef MPM_LINALG_H
 #define MPM_LINALG_H
 
+#include "core.h"
+
 #include <math.h>
 #include <stdint.h>
-
-/* The batch loops of materials.c vectorise only if everything they call is
- * inlined; GCC's size heuristics would keep the larger models out of line. */
-#if defined(__GNUC__)
-#define MPM_INLINE static inline __attribute__((always_inline))
-#else
-#define MPM_INLINE static inline
-#endif
 
 /* max and min that vectorise (fmaxf/fminf are library calls on x86): like
  * fmaxf(a, b) and fminf(a, b) for any a, including NaN (then b), when b is

@@ -1,14 +1,13 @@
-/* The constitutive models, each in one place: presets, validation, the
- * Kirchhoff stress used by particles-to-grid, and the plastic return mapping
- * used by the particle update. */
-#include "internal.h"
-#include "linalg.h"
+/* The material table: for each model its traits (flags and cost), presets,
+ * validation, cached constants and wave speed. Its maths (stress, J update,
+ * return mapping) is in models.h. */
+#include "materials.h"
+#include "models.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#ifndef MPM_AVX2_TU /* presets, validation, traits and wave speeds: once, in the baseline copy (see internal.h) */
 /* ---- traits --------------------------------------------------------------- */
 
 /* The costs: sand's SVD, logarithms and return mapping make a particle about
@@ -33,6 +32,21 @@ mpmModelTraits mpm__model_traits(const mpmMaterialDef *m) {
 
 void mpm__traits_table(const mpmWorld *w, mpmModelTraits t[MPM_MAX_MATERIALS]) {
     for (int m = 0; m < MPM_MAX_MATERIALS; m++) t[m] = mpm__model_traits(&w->def.materials[m]);
+}
+
+void mpm__material_table(const mpmWorld *w, mpmMaterialTable *t) {
+    for (int m = 0; m < MPM_MAX_MATERIALS; m++) {
+        const mpmMaterialDef *md = &w->def.materials[m];
+        const mpmModelTraits tr = mpm__model_traits(md);
+        t->density[m] = md->density;
+        t->mu[m] = md->wall_friction;
+        t->bulk[m] = w->cache[m].lambda;
+        t->cost[m] = tr.cost;
+        t->fluid[m] = tr.fluid;
+        t->inviscid_fluid[m] = tr.inviscid;
+        t->plastic[m] = tr.plastic;
+        t->solid_model[m] = tr.uses_f;
+    }
 }
 
 /* ---- presets ------------------------------------------------------------ */
@@ -153,199 +167,7 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c) {
     }
 }
 
-#endif
 
-/* ---- stress: Kirchhoff tau = P F^T, per model ------------------------------ */
-
-/* Fixed-corotated (Stomakhin et al. 2012): tau = 2 mu (F - R) F^T + lambda J (J - 1) I. */
-MPM_INLINE void stress_corotated(float mu, float lambda, const float F[4], float tau[4]) {
-    float R[4];
-    mpm__polar_r(F, R);
-    float J = F[0] * F[3] - F[1] * F[2];
-    float A[4] = {F[0] - R[0], F[1] - R[1], F[2] - R[2], F[3] - R[3]};
-    float l = lambda * J * (J - 1.0f);
-    tau[0] = 2.0f * mu * (A[0] * F[0] + A[1] * F[1]) + l;
-    tau[1] = 2.0f * mu * (A[0] * F[2] + A[1] * F[3]);
-    tau[2] = 2.0f * mu * (A[2] * F[0] + A[3] * F[1]);
-    tau[3] = 2.0f * mu * (A[2] * F[2] + A[3] * F[3]) + l;
-}
-
-/* Stomakhin et al. 2013 eq. 1: the Lame parameters harden by exp(xi (1 - Jp)). */
-MPM_INLINE float snow_hardening(float hardening, float jp) {
-    return mpm__expf(hardening * (1.0f - jp));
-}
-
-/* St. Venant-Kirchhoff with Hencky strain (Klar et al. 2016, eq. 26):
- * tau = U (2 mu e + lambda tr(e) I) U^T with e = log(sigma). */
-MPM_INLINE void stress_hencky(float mu, float lambda, const float F[4], float tau[4]) {
-    float U[4], sg[2], V[4];
-    mpm__svd(F, U, sg, V);
-    float e0 = mpm__log_abs(sg[0]), e1 = mpm__log_abs(sg[1]);
-    float l = lambda * (e0 + e1);
-    float d[2] = {2.0f * mu * e0 + l, 2.0f * mu * e1 + l};
-    mpm__usv(U, d, U, tau);
-}
-
-/* Kirchhoff stress of particles i0 .. i0+n-1 (n <= MPM_BATCH), all of
- * material id, an elastic, snow or sand model: one model per loop, across the
- * particles, so it vectorises (linalg.h is branch-free). */
-void mpm__stress_batch(const mpmWorld *w, int id, int i0, int n, float tau[4][MPM_BATCH]) {
-    const mpmParticles *p = &w->p;
-    const mpmMaterialDef *m = &w->def.materials[id];
-    const float mu = w->cache[id].mu, lambda = w->cache[id].lambda, xi = m->hardening;
-    /* restrict, not `omp simd`: GCC 12 does not vectorise omp-simd loops over
-     * the small local arrays of linalg.h, but does vectorise these */
-    const float *restrict f00 = p->f00 + i0, *restrict f01 = p->f01 + i0, *restrict f10 = p->f10 + i0,
-                *restrict f11 = p->f11 + i0, *restrict jp = p->j + i0;
-    float *restrict t0 = tau[0], *restrict t1 = tau[1], *restrict t2 = tau[2], *restrict t3 = tau[3];
-    const int snow = m->model == MPM_MODEL_SNOW;
-    switch (m->model) {
-    case MPM_MODEL_ELASTIC:
-    case MPM_MODEL_SNOW:
-        for (int l = 0; l < n; l++) {
-            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, t[4];
-            float h = mpm__select_bits(snow, snow_hardening(xi, jp[l]), 1.0f); /* see mpm__select_bits */
-            stress_corotated(mu * h, lambda * h, F, t);
-            t0[l] = t[0]; t1[l] = t[1]; t2[l] = t[2]; t3[l] = t[3];
-        }
-        return;
-    case MPM_MODEL_SAND:
-        for (int l = 0; l < n; l++) {
-            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, t[4];
-            stress_hencky(mu, lambda, F, t);
-            t0[l] = t[0]; t1[l] = t[1]; t2[l] = t[2]; t3[l] = t[3];
-        }
-        return;
-    default:
-        for (int l = 0; l < n; l++) tau[0][l] = tau[1][l] = tau[2][l] = tau[3][l] = 0.0f;
-    }
-}
-
-void mpm__stress(const mpmWorld *w, int i, float tau[4]) {
-    const mpmParticles *p = &w->p;
-    int id = p->mat[i];
-    const mpmMaterialDef *m = &w->def.materials[id];
-    const mpmMaterialCache *c = &w->cache[id];
-    switch (m->model) {
-    case MPM_MODEL_FLUID: {
-        /* Weakly compressible fluid, tau = K (J - 1) I (mpm__fluid_tau), from the
-         * volumetric energy psi(J) = K (J - 1 - ln J) (tau = J psi'(J)): one of
-         * the standard volumetric energies (Doll & Schweizerhof 2000, J. Appl.
-         * Mech. 67, 17-21) and the pressure of Hu et al.'s mpm88 (tau = E (J - 1)).
-         * Its Cauchy pressure p = -tau/J = K (1/J - 1) = K (rho/rho0 - 1) is the
-         * linear equation of state of weakly compressible SPH (the Tait/Cole
-         * form B ((rho/rho0)^gamma - 1) with gamma = 1; Monaghan 1994, J. Comput.
-         * Phys. 110, 399-406).
-         * Why not K J (J - 1) (energy K/2 (J - 1)^2): its pressure K (1 - J)
-         * stays below K and its energy below K/2 as J -> 0, so a hard impact
-         * can crush water to J = 0; here psi -> infinity as J -> 0, so no
-         * finite kinetic energy can.
-         * Why not Tait with gamma = 7: its sound speed grows as J^-3, and soft
-         * water (TaiCro's, c = 1.2 m/s) sits at J ~ 0.6 at the bottom of a pool,
-         * where that is 4.6 times the substeps.
-         * Tension: the tensile Cauchy stress K (1 - 1/J) stays below K as
-         * J -> infinity (K J (J - 1)'s grows as K (J - 1)); water holds little
-         * tension, and a bounded one keeps stretched spray from snapping back.
-         * Viscosity adds the deviatoric Kirchhoff stress J eta (C + C^T - tr C I),
-         * with C (the MLS affine matrix) standing in for the velocity gradient. */
-        float J = p->j[i];
-        float pr = mpm__fluid_tau(c->lambda, J);
-        tau[0] = tau[3] = pr;
-        tau[1] = tau[2] = 0.0f;
-        if (m->viscosity > 0.0f) {
-            float e = m->viscosity * J;
-            float tr = p->c00[i] + p->c11[i];
-            tau[0] += e * (2.0f * p->c00[i] - tr);
-            tau[3] += e * (2.0f * p->c11[i] - tr);
-            tau[1] += e * (p->c01[i] + p->c10[i]);
-            tau[2] = tau[1];
-        }
-        return;
-    }
-    case MPM_MODEL_ELASTIC:
-    case MPM_MODEL_SNOW:
-    case MPM_MODEL_SAND: {
-        float t[4][MPM_BATCH];
-        mpm__stress_batch(w, id, i, 1, t);
-        for (int k = 0; k < 4; k++) tau[k] = t[k][0];
-        return;
-    }
-    default:
-        tau[0] = tau[1] = tau[2] = tau[3] = 0.0f;
-    }
-}
-
-/* ---- plasticity: return mapping after F^{n+1} = (I + dt C) F^n ----------- */
-
-/* Snow (Stomakhin et al. 2013, sec. 5): clamp the elastic singular values to
- * [1 - theta_c, 1 + theta_s]; what is clamped away moves into Jp. */
-MPM_INLINE void plastic_snow(float lo, float hi, float jmin, float jmax, float F[4], float *jp) {
-    float U[4], sg[2], V[4];
-    mpm__svd(F, U, sg, V);
-    float c0 = mpm__minf(mpm__maxf(sg[0], lo), hi), c1 = mpm__minf(mpm__maxf(sg[1], lo), hi);
-    float j = *jp * (sg[0] * sg[1]) / (c0 * c1);
-    /* Clamp Jp so exp(xi (1 - Jp)) cannot overflow (and the wave speed stays
-     * bounded); the first select also catches NaN. */
-    j = j >= jmin ? j : jmin;
-    *jp = j > jmax ? jmax : j;
-    float d[2] = {c0, c1};
-    mpm__usv(U, d, V, F);
-}
-
-/* Sand (Klar et al. 2016, Alg. 2 / eq. 27), in Hencky strain e = log sigma:
- * tension beyond cohesion projects to the cone tip (case II), otherwise the
- * deviatoric part shrinks by the plastic multiplier dgamma (case III); inside
- * the cone (case I) F is kept as it is. Cases are selects, not branches. */
-MPM_INLINE void plastic_sand(float a, float k, float F[4]) {
-    float U[4], sg[2], V[4];
-    mpm__svd(F, U, sg, V);
-    float e0 = mpm__log_abs(sg[0]), e1 = mpm__log_abs(sg[1]);
-    float tr = e0 + e1;
-    float h0 = e0 - 0.5f * tr, h1 = e1 - 0.5f * tr;
-    float hn = sqrtf(h0 * h0 + h1 * h1);
-    int tip = (a > 0.0f) & (a * tr - k >= 0.0f);
-    float dg = hn + a * tr - k;
-    int elastic = !tip & (dg <= 0.0f) & !((sg[0] < 0.0f) | (sg[1] < 0.0f));
-    int project = !tip & (dg > 0.0f) & (hn > 0.0f);
-    float f = 1.0f - dg / (project ? hn : 1.0f);
-    float tipe = a > 0.0f ? 0.5f * k / (a > 0.0f ? a : 1.0f) : 0.0f;
-    e0 = tip ? tipe : project ? 0.5f * tr + h0 * f : e0;
-    e1 = tip ? tipe : project ? 0.5f * tr + h1 * f : e1;
-    float d[2] = {mpm__expf(e0), mpm__expf(e1)}, Fn[4];
-    mpm__usv(U, d, V, Fn);
-    for (int q = 0; q < 4; q++) F[q] = elastic ? F[q] : Fn[q];
-}
-
-/* The plastic return mapping of particles i0 .. i0+n-1 (n <= MPM_BATCH), all
- * of material id, for the lanes with on[l] set, across the batch. */
-void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
-    mpmParticles *p = &w->p;
-    const mpmMaterialDef *m = &w->def.materials[id];
-    const mpmMaterialCache *c = &w->cache[id];
-    float *restrict f00 = p->f00 + i0, *restrict f01 = p->f01 + i0, *restrict f10 = p->f10 + i0,
-          *restrict f11 = p->f11 + i0, *restrict jp = p->j + i0;
-    /* constants in locals: the stores below could alias the material tables */
-    const float lo = 1.0f - m->critical_compression, hi = 1.0f + m->critical_stretch;
-    const float jmin = m->plastic_j_min, jmax = m->plastic_j_max, a = c->dp_alpha, k = c->dp_k;
-    if (m->model == MPM_MODEL_SNOW) {
-        for (int l = 0; l < n; l++) {
-            float F[4] = {f00[l], f01[l], f10[l], f11[l]}, j = jp[l];
-            plastic_snow(lo, hi, jmin, jmax, F, &j);
-            f00[l] = mpm__select_bits(on[l], F[0], f00[l]); f01[l] = mpm__select_bits(on[l], F[1], f01[l]);
-            f10[l] = mpm__select_bits(on[l], F[2], f10[l]); f11[l] = mpm__select_bits(on[l], F[3], f11[l]);
-            jp[l] = mpm__select_bits(on[l], j, jp[l]);
-        }
-    } else if (m->model == MPM_MODEL_SAND) {
-        for (int l = 0; l < n; l++) {
-            float F[4] = {f00[l], f01[l], f10[l], f11[l]};
-            plastic_sand(a, k, F);
-            f00[l] = mpm__select_bits(on[l], F[0], f00[l]); f01[l] = mpm__select_bits(on[l], F[1], f01[l]);
-            f10[l] = mpm__select_bits(on[l], F[2], f10[l]); f11[l] = mpm__select_bits(on[l], F[3], f11[l]);
-        }
-    }
-}
-
-#ifndef MPM_AVX2_TU
 /* P-wave speed of particle i, m/s: sets the stability bound dt <= cfl dx / (|v| + c)
  * (Sun, Shinar & Schroeder 2020). Snow's hardening raises the moduli by h, so c
  * by sqrt(h).
@@ -375,13 +197,13 @@ void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
  * blows up at 0.72 (water) and 0.84 (jelly)). For J <= 1 the fluid's c_s uses
  * the J = 1 value, an upper bound; both terms stay monotone in j. */
 /* For a particle of material id whose j field is j (Jp for snow, J for a
- * fluid). step.c takes the CFL bound from the extremes of j per material, so
+ * fluid). The step takes the CFL bound from the extremes of j per material, so
  * this must stay monotone in j. */
 float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     const mpmMaterialDef *m = &w->def.materials[id];
     float c = w->cache[id].wave_speed, cs = w->cache[id].stable_speed;
     if (m->model == MPM_MODEL_SNOW) {
-        float h = sqrtf(snow_hardening(m->hardening, j));
+        float h = sqrtf(mpm__snow_hardening(m->hardening, j));
         c *= h;
         cs *= h;
     } else if (m->model == MPM_MODEL_FLUID && j > 1.0f) {
@@ -390,4 +212,3 @@ float mpm__wave_speed_j(const mpmWorld *w, int id, float j) {
     }
     return fmaxf(c, w->def.cfl * cs);
 }
-#endif

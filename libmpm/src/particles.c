@@ -1,5 +1,10 @@
 /* Particle store: adding (bulk and fills), erasing, converting and queries. */
-#include "internal.h"
+#include "particles.h"
+#include "materials.h"
+#include "region.h"
+#include "solid.h"
+#include "stats.h"
+#include "stencil.h"
 
 #include <float.h>
 #include <math.h>

@@ -2,9 +2,11 @@
  * one particle at a time, in double, with no threads, batches, tiles or sort,
  * and with its own weights, decompositions and constitutive models. It shares
  * nothing with the fast step but the world's state, so the tests can hold the
- * fast step (step.c, materials.c) to it. The four stages are the four loops
+ * fast step (step.c and its stages, models.h) to it. The four stages are the four loops
  * of mpm__reference_step. */
-#include "internal.h"
+#include "step.h"
+#include "materials.h"
+#include "solid.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -9,9 +9,9 @@
  * The cells a region may touch (rows, then a span per row, so that a disk
  * far outside costs one test per row) are computed in double too and clamped before any
  * conversion to int (converting an out-of-range value is undefined behaviour).
- * The membership test itself, mpm__shape_contains, is inline in internal.h:
+ * The membership test itself, mpm__shape_contains, is inline in region.h:
  * the queries call it once per particle. */
-#include "internal.h"
+#include "region.h"
 
 #include <math.h>
 

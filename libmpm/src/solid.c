@@ -1,7 +1,10 @@
 /* Static solids: a tag per cell (0 = empty), editable at run time. The grid
  * update reads the wall normals computed here; the particle update reads the
  * tags directly so that no particle ever enters a solid cell. */
-#include "internal.h"
+#include "solid.h"
+#include "particles.h"
+#include "region.h"
+#include "stats.h"
 
 #include <math.h>
 #include <stdlib.h>

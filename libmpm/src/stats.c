@@ -1,5 +1,6 @@
 /* Statistics and the state hash: what a caller reads about a whole world. */
-#include "internal.h"
+#include "stats.h"
+#include "materials.h"
 
 #include <float.h>
 #include <math.h>

@@ -1,6 +1,9 @@
 /* World lifetime: definition defaults and checks, creation (every array of a
  * world is allocated here), the material table and gravity. */
-#include "internal.h"
+#include "materials.h"
+#include "solid.h"
+#include "stats.h"
+#include "step.h"
 
 #include <float.h>
 #include <math.h>
@@ -151,11 +154,11 @@ int mpm_world_create(const mpmWorldDef *def, mpmWorld **out) {
     w->inv_dx = 1.0f / def->cell_size;
     for (int i = 0; i < MPM_MAX_MATERIALS; i++) mpm__material_cache(&def->materials[i], &w->cache[i]);
     size_t cells = (size_t)w->nx * (size_t)w->ny;
-    w->nbands = (w->ny + MPM_BAND - 1) / MPM_BAND;
+    w->nbands = (w->ny + MPM_BLOCK - 1) / MPM_BLOCK;
     w->grid = calloc(cells, sizeof *w->grid);
     w->solid = calloc(cells, 1);
     w->normal = calloc(cells * 2, sizeof(float));
-    w->nbx = (w->nx + MPM_BAND - 1) / MPM_BAND;
+    w->nbx = (w->nx + MPM_BLOCK - 1) / MPM_BLOCK;
     w->block_count = calloc((size_t)w->nbands * (size_t)w->nbx + 1, sizeof(int));
     if (!w->grid || !w->solid || !w->normal || !w->block_count || mpm__step_alloc(w) != MPM_OK || !alloc_lanes(w)) {
         mpm_world_destroy(w);

@@ -1,8 +1,11 @@
 /* Each constitutive model against its closed form, through the fast step's
- * own kernels (mpm__stress, mpm__plasticity_batch): for F = R(theta) diag(s)
+ * own kernels (mpm__stress, mpm__plasticity: the kernel table the world's step runs): for F = R(theta) diag(s)
  * every model's Kirchhoff stress is R diag(t(s)) R^T with a scalar t per
  * singular value; and each boundary mode's tangential behaviour, end to end. */
-#include "internal.h"
+#include "materials.h"
+#include "stats.h"
+#include "stencil.h"
+#include "step.h"
 #include "mpm.h"
 #include "tests.h"
 
@@ -110,7 +113,7 @@ START_TEST(test_model_return_mappings) {
     /* snow: singular values clamped to [1 - theta_c, 1 + theta_s], the rest into Jp */
     mpmMaterialDef snow = mpm_material_snow();
     mpmWorld *w = one(MPM_SNOW, NULL, 1.1, 0.9, 1.0f);
-    mpm__plasticity_batch(w, MPM_SNOW, 0, 1, &on);
+    mpm__plasticity(w, MPM_SNOW, 0, 1, &on);
     double c0 = 1.0 + snow.critical_stretch, c1 = 1.0 - snow.critical_compression;
     expect_f(w, c0, c1, 2e-6, "snow clamp");
     ck_assert(fabs(w->p.j[0] - 1.1 * 0.9 / (c0 * c1)) <= 2e-6);
@@ -119,15 +122,15 @@ START_TEST(test_model_return_mappings) {
      * projects onto its axis, F -> R; isotropic tension goes to the tip, F -> R;
      * isotropic compression lies inside and stays. */
     w = one(MPM_SAND, NULL, 1.05, 1.0 / 1.05, 1.0f);
-    mpm__plasticity_batch(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
     expect_f(w, 1.0, 1.0, 2e-6, "sand shear");
     mpm_world_destroy(w);
     w = one(MPM_SAND, NULL, 1.02, 1.01, 1.0f);
-    mpm__plasticity_batch(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
     expect_f(w, 1.0, 1.0, 2e-6, "sand tension");
     mpm_world_destroy(w);
     w = one(MPM_SAND, NULL, 0.99, 0.98, 1.0f);
-    mpm__plasticity_batch(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
     expect_f(w, 0.99, 0.98, 1e-7, "sand compression");
     mpm_world_destroy(w);
 }

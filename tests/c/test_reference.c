@@ -11,7 +11,10 @@
  * seen is about a third of a bound, a C entry of a colliding snow particle).
  * A broken stage (a weight, the pressure law, hardening, plasticity, a
  * boundary mode, gravity) moves some field of some particle past its bound. */
-#include "internal.h"
+#include "materials.h"
+#include "stats.h"
+#include "stencil.h"
+#include "step.h"
 #include "mpm.h"
 #include "tests.h"
 

@@ -5,7 +5,7 @@ c_scene.c is compiled with the system C compiler twice: against build/libmpm.a
 from libmpm/src/*.c with the flags of the Python extension. Both must give the
 same bytes as the Python run, with 1 and with 2 OpenMP threads, and the second
 also with MPM_NO_AVX2=1: a build for plain x86-64 (the extension's) carries an
-AVX2 copy of the step that it runs on a CPU with AVX2 (libmpm/src/internal.h),
+AVX2 copy of the batch kernels that it runs on a CPU with AVX2 (libmpm/src/kernels.h),
 and the variable keeps the baseline copy, so on such a CPU the Python run (the
 AVX2 copy) is checked against the baseline one.
 """

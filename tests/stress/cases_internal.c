@@ -12,7 +12,10 @@
  *                 zero or rank-1 (there is no public call to set F).
  */
 #include "stress.h"
-#include "internal.h"
+#include "materials.h"
+#include "stats.h"
+#include "stencil.h"
+#include "step.h"
 
 #include <math.h>
 #include <stdlib.h>

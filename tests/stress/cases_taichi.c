@@ -16,7 +16,10 @@
  *                 rank-1 for some particles (internal).
  */
 #include "stress.h"
-#include "internal.h"
+#include "materials.h"
+#include "stats.h"
+#include "stencil.h"
+#include "step.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -1,7 +1,7 @@
 /* libmpm stress suite: shared harness.
  *
  * Every case drives a world through the public API (a few, marked "internal",
- * also read or write particle state through libmpm/src/internal.h, as the
+ * also read or write particle state through libmpm/src/world.h, as the
  * Check suite does) and checks after every frame that the state is sane:
  *
  *   - every position, velocity and deformation gradient is finite;

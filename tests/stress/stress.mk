@@ -71,7 +71,7 @@ test-asan: $(ASAN_BIN)
 # stacks/TLS alive at exit, which memcheck lists as "possibly lost"; the library
 # itself is the same code at any thread count. --error-exitcode=1 fails on any error
 # or definite/indirect/possible leak. MPM_NO_AVX2=1: this build (no -march) also
-# carries the AVX2 copy of the step (libmpm/src/internal.h), whose intrinsics paths
+# carries the AVX2 copy of the batch kernels (libmpm/src/kernels.h), whose intrinsics paths
 # are the native build's, which test-asan covers; memcheck runs the SSE2 paths.
 VALGRIND_BIN := $(BUILD)/valgrind_scene
 $(VALGRIND_BIN): tests/stress/valgrind/valgrind_scene.c $(LIB_SRC) $(wildcard libmpm/src/*.h) libmpm/include/mpm.h

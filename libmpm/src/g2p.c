@@ -1,0 +1,36 @@
+/* Stages 3 and 4, grid to particles and the particle update, on the team:
+ * each thread runs the kernel (g2p_batch.c) over the particles of its run,
+ * then over what it can take from others' (mpm__next_chunk). */
+#include "g2p.h"
+#include "scratch.h"
+
+#include <omp.h>
+
+/* Stages 3 and 4 on the team, over every particle. Returns this thread's
+ * count of particles whose deformation would have become non-finite; leaves
+ * its speed and J extremes (for the next substep's CFL bound) and its tally
+ * of the substep in its mpmShare. Ends without a barrier. */
+int mpm__g2p_team(mpmWorld *w, const mpmMaterialTable *t, float dt, mpmTally *tally) {
+    mpmStepScratch *s = w->ss;
+    mpmShare *sh = s->share;
+    const int me = omp_get_thread_num();
+    const double t0 = omp_get_wtime();
+    double done = 0.0, stolen = 0.0;
+    int bad = 0;
+    mpmExtremes e;
+    mpm__extremes_init(&e);
+    /* chunks of whole batches of particles (the owner's run costs wpp per particle) */
+    for (int i, end, got, from; (got = mpm__next_chunk(s, me, MPM_PHASE_MOVE, MPM_BATCH, &i, &end, &from));) {
+        double c = (end - i) * sh[from].wpp;
+        done += c;
+        if (got == 2) stolen += c;
+        bad += s->kern->g2p_run(w, t, i, end, dt, &e);
+    }
+    sh[me].busy += tally->busy + (omp_get_wtime() - t0);
+    sh[me].done += tally->done + done;
+    sh[me].stolen += tally->stolen + stolen;
+    sh[me].ext = e;
+    /* counted here, where no thread reads it (see needs_split) */
+    if (me == 0) s->since_split++;
+    return bad;
+}
