@@ -185,12 +185,32 @@ MPM_API int mpm_world_get_stats(const mpmWorld *world, mpmStats *out);
 /** 64-bit FNV-1a hash of the particle state (positions, velocities, C, F, J, materials), for replays. */
 MPM_API uint64_t mpm_world_hash(const mpmWorld *world);
 
+/** Bytes a snapshot of world takes (mpm_world_snapshot); 0 for NULL. */
+MPM_API size_t mpm_world_snapshot_size(const mpmWorld *world);
+/** Write the world's whole state (definition, materials, solids, particles with their ids,
+ *  stats) into buf, of size bytes (at least mpm_world_snapshot_size): a versioned,
+ *  checksummed format of this build's byte order. A world made from it steps
+ *  bit-identically to this one. MPM_OK, or MPM_ERR_CAPACITY if buf is too small. */
+MPM_API int mpm_world_snapshot(const mpmWorld *world, void *buf, size_t size);
+/** Create a world from a snapshot of size bytes. Bad, truncated or foreign bytes give
+ *  MPM_ERR_INVALID (and no world); every field is checked as the calls that set it check it. */
+MPM_API int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out);
+/** Replace world's whole state by a snapshot's (any definition); on any error, including
+ *  MPM_ERR_INVALID for bad bytes, the world is unchanged. */
+MPM_API int mpm_world_restore(mpmWorld *world, const void *buf, size_t size);
+
 /** Add count particles of one material at xy (count*2 floats, metres), with velocities vxy
  *  (count*2 floats, m/s) or at rest if vxy is NULL. Each particle gets the volume of
  *  one cell / 4 (4 particles per cell is the rest density). A velocity must be finite with
  *  a speed |v| <= FLT_MAX (so that stats.max_speed is finite). All or nothing: returns
  *  count or an error. */
 MPM_API int mpm_particles_add(mpmWorld *world, int material, int count, const float *xy, const float *vxy);
+/** Add count particles, each of its own material (count ids) and with its own rest volume
+ *  (count floats, m^2, > 0; NULL: one cell / 4 each), at xy (count*2 floats, m) with
+ *  velocities vxy (count*2 floats, m/s; NULL: at rest). All or nothing, checked as
+ *  mpm_particles_add; returns count or an error. */
+MPM_API int mpm_particles_add_each(mpmWorld *world, int count, const float *xy, const float *vxy,
+                                   const uint8_t *materials, const float *volumes);
 /** Like mpm_particles_add with an explicit per-particle volume, m^2 (> 0). */
 MPM_API int mpm_particles_add_with_volume(mpmWorld *world, int material, int count, const float *xy,
                                           const float *vxy, float volume);
@@ -236,6 +256,11 @@ MPM_API int mpm_particles_get_positions_f64(const mpmWorld *world, double *out, 
 MPM_API int mpm_particles_get_velocities(const mpmWorld *world, float *out, int max);
 /** Copy material ids (one byte each) like mpm_particles_get_positions. */
 MPM_API int mpm_particles_get_materials(const mpmWorld *world, uint8_t *out, int max);
+/** Stable particle ids, one per particle in the current order: every added particle gets
+ *  the next id of its world (0, 1, 2, ...; a world gives at most 2^32, after which adds
+ *  fail with MPM_ERR_CAPACITY) and keeps it through steps, erases and converts, so a
+ *  caller can follow a particle although the step reorders them. */
+MPM_API int mpm_particles_get_ids(const mpmWorld *world, uint32_t *out, int max);
 /** Copy volume ratios J like mpm_particles_get_positions: the tracked J of a fluid, det F of an
  *  elastic or sand particle, det F times the plastic Jp of snow. */
 MPM_API int mpm_particles_get_j(const mpmWorld *world, float *out, int max);

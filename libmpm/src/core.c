@@ -41,6 +41,15 @@ void mpm__ok(mpmWorld *w) { w->error[0] = '\0'; }
 
 const char *mpm_world_last_error(const mpmWorld *w) { return w ? w->error : "world is NULL"; }
 
+uint64_t mpm__fnv(uint64_t h, const void *data, size_t n) {
+    const unsigned char *b = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= b[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
 void *mpm__lanes_take(mpmLanes *l, size_t bytes) {
     if (l->off > SIZE_MAX / 2 || bytes > SIZE_MAX / 4) { /* a 32-bit size_t: sizes nothing can allocate */
         l->off = SIZE_MAX;

@@ -51,4 +51,8 @@ void *mpm__lanes_take(mpmLanes *l, size_t bytes);
 
 static inline int mpm__finite(float v) { return v - v == 0.0f; }
 
+/* FNV-1a, 64 bits: h folded over n bytes of data (start from
+ * 14695981039346656037). The state hash and the snapshot checksum. */
+uint64_t mpm__fnv(uint64_t h, const void *data, size_t n);
+
 #endif

@@ -23,7 +23,7 @@ static int check_material(mpmWorld *w, int material) {
 
 /* A particle may sit anywhere in a non-solid cell; the border ring is solid,
  * so this also keeps it in [dx, (n-1) dx). */
-static int point_free(const mpmWorld *w, double x, double y) {
+int mpm__point_free(const mpmWorld *w, double x, double y) {
     if (!(x >= 0.0 && y >= 0.0 && x < (double)w->nx * w->dx && y < (double)w->ny * w->dx)) return 0;
     /* the border ring is solid; as in the step, the float value must be free too */
     return !mpm__cell_solid(w, x, y) && !mpm__cell_solid(w, (float)x, (float)y);
@@ -47,12 +47,62 @@ void mpm__particle_init_state(mpmWorld *w, int i, int material, float x, float y
     p->j[i] = 1.0f;
     p->vol[i] = vol;
     p->mat[i] = (uint8_t)material;
+    p->id[i] = (uint32_t)w->next_id++;
+}
+
+/* MPM_OK if count more particles fit in the capacity and get ids of their own
+ * (ids count up from 0 and end at UINT32_MAX: a world gives at most 2^32). */
+static int check_room(mpmWorld *w, long long count) {
+    if (count > w->p.capacity - w->p.count)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "adding %lld particles to %d exceeds the capacity %d", count, w->p.count,
+                         w->p.capacity);
+    if ((uint64_t)count > (UINT64_C(1) << 32) - w->next_id)
+        return mpm__fail(w, MPM_ERR_CAPACITY, "adding %lld particles exceeds the 2^32 particle ids a world gives (%llu given)",
+                         count, (unsigned long long)w->next_id);
+    return MPM_OK;
 }
 
 static void after_change(mpmWorld *w) {
     w->drift = MPM_ORDER_INVALID; /* the block order is stale */
     mpm__refresh_stats(w);
     mpm__ok(w);
+}
+
+/* The adds: count particles at xy with velocities vxy (NULL: at rest), of
+ * materials mats (NULL: all of material) and volumes vols (NULL: all of
+ * volume). Everything is checked before anything is added. */
+static int add(mpmWorld *w, int count, const float *xy, const float *vxy, int material, const uint8_t *mats, float volume,
+               const float *vols) {
+    if (count < 0) return mpm__fail(w, MPM_ERR_INVALID, "count must be >= 0 (got %d)", count);
+    if (count == 0) { mpm__ok(w); return 0; }
+    if (!xy) return mpm__fail(w, MPM_ERR_NULL, "positions are NULL");
+    int st = check_room(w, count);
+    if (st != MPM_OK) return st;
+    for (int k = 0; k < count; k++) {
+        float x = xy[2 * k], y = xy[2 * k + 1];
+        const int m = mats ? mats[k] : material;
+        const float v = vols ? vols[k] : volume;
+        if (mats && (st = check_material(w, m)) != MPM_OK)
+            return mpm__fail(w, st, "particle %d: material %d is %s", k, m, m >= MPM_MAX_MATERIALS ? "out of range" : "unused");
+        if (vols && (!mpm__finite(v) || v <= 0.0f)) return mpm__fail(w, MPM_ERR_INVALID, "volume %d must be finite and > 0", k);
+        if ((mats || vols) && !mpm__finite(v * w->def.materials[m].density))
+            return mpm__fail(w, MPM_ERR_INVALID, "particle %d: volume x density (the particle mass) overflows", k);
+        if (!mpm__finite(x) || !mpm__finite(y))
+            return mpm__fail(w, MPM_ERR_INVALID, "position %d is not finite", k);
+        if (!mpm__point_free(w, x, y))
+            return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "position %d (%g, %g) is outside the domain interior or in a solid cell",
+                             k, (double)x, (double)y);
+        if (vxy && !velocity_ok(vxy[2 * k], vxy[2 * k + 1]))
+            return mpm__fail(w, MPM_ERR_INVALID, "velocity %d (%g, %g) is not finite or its speed exceeds FLT_MAX m/s", k,
+                             (double)vxy[2 * k], (double)vxy[2 * k + 1]);
+    }
+    int base = w->p.count;
+    for (int k = 0; k < count; k++)
+        mpm__particle_init_state(w, base + k, mats ? mats[k] : material, xy[2 * k], xy[2 * k + 1], vxy ? vxy[2 * k] : 0.0f,
+                                 vxy ? vxy[2 * k + 1] : 0.0f, vols ? vols[k] : volume);
+    w->p.count += count;
+    after_change(w);
+    return count;
 }
 
 int mpm_particles_add_with_volume(mpmWorld *w, int material, int count, const float *xy, const float *vxy,
@@ -64,34 +114,19 @@ int mpm_particles_add_with_volume(mpmWorld *w, int material, int count, const fl
     if (!mpm__finite(volume) || volume <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "volume must be finite and > 0");
     if (!mpm__finite(volume * w->def.materials[material].density))
         return mpm__fail(w, MPM_ERR_INVALID, "volume x density (the particle mass) overflows");
-    if (count == 0) { mpm__ok(w); return 0; }
-    if (!xy) return mpm__fail(w, MPM_ERR_NULL, "positions are NULL");
-    if (count > w->p.capacity - w->p.count)
-        return mpm__fail(w, MPM_ERR_CAPACITY, "adding %d particles to %d exceeds the capacity %d", count, w->p.count,
-                         w->p.capacity);
-    for (int k = 0; k < count; k++) {
-        float x = xy[2 * k], y = xy[2 * k + 1];
-        if (!mpm__finite(x) || !mpm__finite(y))
-            return mpm__fail(w, MPM_ERR_INVALID, "position %d is not finite", k);
-        if (!point_free(w, x, y))
-            return mpm__fail(w, MPM_ERR_OUT_OF_DOMAIN, "position %d (%g, %g) is outside the domain interior or in a solid cell",
-                             k, (double)x, (double)y);
-        if (vxy && !velocity_ok(vxy[2 * k], vxy[2 * k + 1]))
-            return mpm__fail(w, MPM_ERR_INVALID, "velocity %d (%g, %g) is not finite or its speed exceeds FLT_MAX m/s", k,
-                             (double)vxy[2 * k], (double)vxy[2 * k + 1]);
-    }
-    int base = w->p.count;
-    for (int k = 0; k < count; k++)
-        mpm__particle_init_state(w, base + k, material, xy[2 * k], xy[2 * k + 1], vxy ? vxy[2 * k] : 0.0f,
-                                 vxy ? vxy[2 * k + 1] : 0.0f, volume);
-    w->p.count += count;
-    after_change(w);
-    return count;
+    return add(w, count, xy, vxy, material, NULL, volume, NULL);
 }
 
 int mpm_particles_add(mpmWorld *w, int material, int count, const float *xy, const float *vxy) {
     if (!w) return MPM_ERR_NULL;
     return mpm_particles_add_with_volume(w, material, count, xy, vxy, 0.25f * w->dx * w->dx);
+}
+
+int mpm_particles_add_each(mpmWorld *w, int count, const float *xy, const float *vxy, const uint8_t *materials,
+                           const float *volumes) {
+    if (!w) return MPM_ERR_NULL;
+    if (!materials && count > 0) return mpm__fail(w, MPM_ERR_NULL, "materials are NULL");
+    return add(w, count, xy, vxy, 0, materials, 0.25f * w->dx * w->dx, volumes);
 }
 
 /* Counter-based hash (a splitmix64 finaliser): the jitter of a fill depends only
@@ -134,7 +169,7 @@ static long long fill_samples(const mpmWorld *w, const mpmShape *s, int per_cell
                 uint64_t h = mix(ch + (uint64_t)k);
                 float x = ((float)cx + ((float)(k % sx) + unit(h)) / (float)sx) * w->dx;
                 float y = ((float)cy + ((float)(k / sx) + unit(mix(h))) / (float)sy) * w->dx;
-                if (!mpm__shape_contains(s, x, y) || !point_free(w, x, y)) continue;
+                if (!mpm__shape_contains(s, x, y) || !mpm__point_free(w, x, y)) continue;
                 if (n == limit) return limit + 1; /* out never takes more than limit samples */
                 if (out) { out[2 * n] = x; out[2 * n + 1] = y; }
                 n++;
@@ -156,6 +191,7 @@ static int fill(mpmWorld *w, int material, const mpmShape *s, int per_cell, floa
     if (need > room)
         return mpm__fail(w, MPM_ERR_CAPACITY, "fill needs more than the %d particles free of the capacity %d", room,
                          w->p.capacity);
+    if ((st = check_room(w, need)) != MPM_OK) return st;
     const int n = (int)need;
     if (n == 0) { mpm__ok(w); return 0; }
     float *xy = malloc(mpm__bytes((size_t)n, 2 * sizeof(float)));
@@ -199,6 +235,7 @@ void mpm__particles_remove(mpmWorld *w, const uint8_t *kill) {
             p->y[n] = p->y[i];
             for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) f[k][n] = f[k][i];
             p->mat[n] = p->mat[i];
+            p->id[n] = p->id[i];
         }
         n++;
     }
@@ -347,6 +384,13 @@ int mpm_particles_get_positions_f64(const mpmWorld *w, double *out, int max) {
 
 int mpm_particles_get_velocities(const mpmWorld *w, float *out, int max) {
     return w ? get_pair(w, w->p.vx, w->p.vy, out, max) : MPM_ERR_NULL;
+}
+
+int mpm_particles_get_ids(const mpmWorld *w, uint32_t *out, int max) {
+    int st = check_out(w, out, max);
+    if (st != MPM_OK) return st;
+    memcpy(out, w->p.id, sizeof(uint32_t) * (size_t)w->p.count);
+    return w->p.count;
 }
 
 int mpm_particles_get_materials(const mpmWorld *w, uint8_t *out, int max) {

@@ -76,6 +76,7 @@ void mpm__step_lanes(mpmWorld *w, mpmLanes *l) {
     s->y = mpm__lanes_take(l, sizeof(double) * cap);
     for (int k = 0; k < MPM_NFLOAT; k++) s->f[k] = mpm__lanes_take(l, sizeof(float) * cap);
     s->mat = mpm__lanes_take(l, cap);
+    s->id = mpm__lanes_take(l, sizeof(uint32_t) * cap);
 }
 
 void mpm__zero_block(mpmWorld *w, int k) {

@@ -73,6 +73,7 @@ struct mpmStepScratch {
     double *x, *y;
     float *f[MPM_NFLOAT];
     uint8_t *mat;
+    uint32_t *id;
 };
 
 /* The first particle of occupied block o (the particle count for o = nocc). */

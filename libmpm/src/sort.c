@@ -146,6 +146,7 @@ void mpm__sort_team(mpmWorld *w, float drift) {
             memcpy(s->y + i, p->y + o, sizeof(double) * (size_t)n);
             for (int k = 0; k < MPM_NFLOAT; k++) memcpy(s->f[k] + i, src[k] + o, sizeof(float) * (size_t)n);
             memcpy(s->mat + i, p->mat + o, (size_t)n);
+            memcpy(s->id + i, p->id + o, sizeof(uint32_t) * (size_t)n);
             continue;
         }
         for (int a = 0; a < n; a++) {
@@ -153,6 +154,7 @@ void mpm__sort_team(mpmWorld *w, float drift) {
             s->y[i + a] = p->y[o + a];
             for (int k = 0; k < MPM_NFLOAT; k++) s->f[k][i + a] = src[k][o + a];
             s->mat[i + a] = p->mat[o + a];
+            s->id[i + a] = p->id[o + a];
         }
     }
     mpm__team_barrier(s, T);
@@ -161,6 +163,7 @@ void mpm__sort_team(mpmWorld *w, float drift) {
         double *d = p->x; p->x = s->x; s->x = d;
         d = p->y; p->y = s->y; s->y = d;
         uint8_t *m = p->mat; p->mat = s->mat; s->mat = m;
+        uint32_t *id = p->id; p->id = s->id; s->id = id;
 #define MPM_FLOAT_LANE_(name, hashed) &p->name,
         float **f[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_LANE_)};
 #undef MPM_FLOAT_LANE_

@@ -50,14 +50,7 @@ int mpm_world_get_stats(const mpmWorld *cw, mpmStats *out) {
     return MPM_OK;
 }
 
-static uint64_t fnv(uint64_t h, const void *data, size_t n) {
-    const unsigned char *b = data;
-    for (size_t i = 0; i < n; i++) {
-        h ^= b[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
+#define fnv mpm__fnv
 
 uint64_t mpm_world_hash(const mpmWorld *w) {
     uint64_t h = 14695981039346656037ull;

@@ -107,6 +107,7 @@ static void world_lanes(mpmWorld *w, mpmLanes *l) {
 #undef MPM_FLOAT_LANE_
     for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) *f[k] = mpm__lanes_take(l, sizeof(float) * cap);
     p->mat = mpm__lanes_take(l, cap);
+    p->id = mpm__lanes_take(l, sizeof(uint32_t) * cap);
     w->key = mpm__lanes_take(l, sizeof(int) * cap);
     w->perm = mpm__lanes_take(l, sizeof(int) * cap);
     mpm__step_lanes(w, l);

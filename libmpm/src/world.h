@@ -28,6 +28,7 @@ typedef struct mpmParticles {
     float *j;              /* fluid: volume ratio J; snow: plastic Jp; others: det F (cache) */
     float *vol;            /* rest volume, m^2 */
     uint8_t *mat;          /* material id */
+    uint32_t *id;          /* stable id, given at add (mpm_particles_get_ids) */
 } mpmParticles;
 
 /* Grid node (i, j) sits at the centre of cell (i, j): ((i+0.5) dx, (j+0.5) dx). */
@@ -75,6 +76,7 @@ struct mpmWorld {
                             * MPM_ORDER_INVALID */
     mpmStepScratch *ss;    /* the step's sparse-block, sort and team state (scratch.h) */
     void *lanes;           /* the one block every per-particle array is carved from (mpmLanes) */
+    uint64_t next_id;      /* the id the next added particle gets; ids end at UINT32_MAX */
     mpmStats stats;
     char error[256];
 };
