@@ -8,11 +8,12 @@
 # pip builds with --no-build-isolation: cffi/setuptools/wheel come from
 # bindings/requirements-dev.txt (already in the venv), so no download at build time.
 
-PY_BIND_SRC   := $(wildcard bindings/mpm/*.py) bindings/mpm_build.py bindings/setup.py \
+PY_BIND_SRC   := $(wildcard bindings/mpm/*.py bindings/mpm/*/*.py) bindings/mpm_build.py bindings/setup.py \
                  bindings/pyproject.toml bindings/MANIFEST.in
 PY_BIND_STAMP := $(VENV)/.mpm-bindings
 
 $(PY_BIND_STAMP): $(VENV)/.ok $(PY_BIND_SRC) $(LIB_SRC) $(wildcard libmpm/src/*.h) $(INCLUDE)/mpm.h | deps-check
+	$(PY) -m pip uninstall -q -y libmpm 2>/dev/null || true  # the same package under its earlier name
 	$(PY) -m pip install -q --no-build-isolation --force-reinstall --no-deps ./bindings
 	touch $@
 
