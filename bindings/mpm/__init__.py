@@ -14,7 +14,11 @@ Two layers, as in pymunk:
   - ``mpm.masks``: material ids (:data:`WATER`, ...), :class:`Mask`,
     :class:`SolidMask`, :func:`mask`, :func:`solid_mask`;
   - ``mpm.materials``: :class:`Model`, :class:`Material`;
-  - ``mpm.world``: :class:`World`, :class:`Boundary`, :class:`Stats`.
+  - ``mpm.world``: :class:`World`, :class:`Boundary`, :class:`Stats`;
+  - ``mpm.view``: the RGB rendering behind :meth:`World.image` and its colours.
+
+``python -m mpm`` runs a small demo scene (``mpm.demo``): in a matplotlib
+window, or written to a PNG or GIF with ``--out``.
 
 Units are SI: metres, seconds, kilograms (per metre of depth), pascals.  The
 domain is ``[0, width*cell_size] x [0, height*cell_size]`` with y up; the
@@ -46,6 +50,7 @@ from .masks import (ALL, JELLY, MASK_ALL, MAX_MATERIALS, SAND, SNOW, SOLID_ANY, 
                     MaskLike, MaterialId, SolidMask, WhereLike, mask, solid_mask)  # noqa: F401
 from .materials import Material, Model
 from .world import Boundary, Stats, World
+from . import view  # noqa: F401  (mpm.view.image, mpm.view.COLOURS)
 
 __all__ = [
     "World",

@@ -17,6 +17,7 @@ from .errors import InvalidArgumentError, NullArgumentError, _error_for, _status
 from .masks import (MASK_ALL, MAX_MATERIALS, SOLID_ANY, SOLID_BORDER, WATER, MaskLike, WhereLike, _as_where,
                     _mask, _material_id)
 from .materials import Material
+from . import view as _view
 
 class Boundary(enum.IntEnum):
     """Grid boundary condition at solid cells (``mpmBoundary``)."""
@@ -688,6 +689,24 @@ class World:
     def solid_at(self, x: float, y: float) -> int:
         """Solid tag of the cell containing ``(x, y)`` metres (OutOfDomainError outside the domain)."""
         return self._call(lib.mpm_solid_get, _finite("x", x), _finite("y", y))
+
+    # a look at the world ------------------------------------------------------------------
+    def image(
+        self,
+        scale: int = 1,
+        colours: Optional[Mapping[int, Tuple[int, int, int]]] = None,
+        background: Tuple[int, int, int] = _view.BACKGROUND,
+        solid: Union[Tuple[int, int, int], Mapping[int, Tuple[int, int, int]]] = _view.SOLID,
+    ) -> np.ndarray:
+        """The world as an RGB uint8 image, shape ``(height*scale, width*scale, 3)``, row 0 at the top.
+
+        Materials in their colours (``mpm.view.COLOURS``, overridden per id by
+        ``colours``), solid cells in ``solid``, empty cells in ``background``;
+        ``scale`` pixels per cell edge (1..64).  Show it with
+        ``matplotlib.pyplot.imshow(world.image())`` or save it with
+        ``matplotlib.image.imsave("w.png", world.image(4))``; see :func:`mpm.view.image`.
+        """
+        return _view.image(self, scale, colours, background, solid)
 
     @property
     def last_error(self) -> str:

@@ -1,11 +1,10 @@
 """The README example runs as written, and examples/dam_break.py writes a real PNG."""
 import re
-import struct
 import subprocess
 import sys
-import zlib
 
 import numpy as np
+import pytest
 
 from conftest import ROOT
 
@@ -35,25 +34,22 @@ def test_readme_example_is_ten_lines_and_runs_as_written(tmp_path):
 
 
 def _read_png(path):
+    """Decode an 8-bit RGB or RGBA PNG (Pillow checks every chunk's CRC and the zlib stream)."""
+    from PIL import Image
+
     data = path.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    pos, chunks = 8, {}
-    while pos < len(data):
-        (n,) = struct.unpack(">I", data[pos:pos + 4])
-        tag, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
-        (crc,) = struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])
-        assert crc == zlib.crc32(tag + body) & 0xFFFFFFFF, tag
-        chunks.setdefault(tag, b"")
-        chunks[tag] += body
-        pos += 12 + n
-    w, h, depth, ctype = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
-    assert (depth, ctype) == (8, 2) and b"IEND" in chunks
-    raw = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(h, 1 + 3 * w)
-    assert (raw[:, 0] == 0).all()
-    return raw[:, 1:].reshape(h, w, 3)
+    with Image.open(path) as im:
+        assert im.format == "PNG" and im.mode in ("RGB", "RGBA")
+        im.load()
+        arr = np.asarray(im)
+    if arr.shape[2] == 4:
+        assert (arr[:, :, 3] == 255).all()  # opaque
+    return arr[:, :, :3]
 
 
 def test_dam_break_example_writes_a_png(tmp_path):
+    pytest.importorskip("matplotlib")  # its PNG writer (the bindings' optional 'view' extra)
     out = tmp_path / "dam.png"
     res = subprocess.run([sys.executable, str(ROOT / "examples" / "dam_break.py"), "--out", str(out),
                           "--seconds", "0.1", "--frames", "2"],

@@ -58,7 +58,8 @@ def test_wheel_ships_the_examples(wheel):
         names = set(z.namelist())
         meta = [n for n in names if n.endswith(".dist-info/METADATA")]
         assert len(meta) == 1 and "\nName: mpm\n" in z.read(meta[0]).decode()
-    assert {"mpm/examples/__init__.py", "mpm/examples/dam_break.py"} <= names, sorted(names)
+    assert {"mpm/examples/__init__.py", "mpm/examples/dam_break.py", "mpm/__main__.py", "mpm/demo.py",
+            "mpm/view.py"} <= names, sorted(names)
 
 
 def test_installed_wheel_runs_its_example_away_from_the_repository(wheel, tmp_path):
@@ -74,6 +75,11 @@ def test_installed_wheel_runs_its_example_away_from_the_repository(wheel, tmp_pa
                           "--frames", "1"], capture_output=True, text=True, env=env, cwd=str(tmp_path), timeout=600)
     assert res.returncode == 0, res.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    demo = tmp_path / "demo.png"
+    res = subprocess.run([sys.executable, "-m", "mpm", "--out", str(demo), "--seconds", "0.05", "--scale", "1"],
+                         capture_output=True, text=True, env=env, cwd=str(tmp_path), timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert demo.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_a_rebuild_never_reuses_stale_objects(wheel, tmp_path):

@@ -2,7 +2,8 @@
 """Dam break from Python: a water column, a sand pile and a rock step.
 
 Runs the scene with the ``mpm`` bindings and writes a PNG contact sheet of a
-few moments (numpy only: the PNG is encoded with zlib + struct).
+few moments: each picture is ``World.image()``, the sheet is written by
+matplotlib (``matplotlib.image.imsave``; ``pip install './bindings[view]'``).
 
     python -m mpm.examples.dam_break              # writes dam_break.png
     python -m mpm.examples.dam_break --out /tmp/d.png --seconds 2 --frames 6
@@ -14,24 +15,14 @@ first: ``make python`` (project venv) or ``pip install ./bindings``.
 from __future__ import annotations
 
 import argparse
-import struct
 import sys
 import time
-import zlib
 
 import numpy as np
 
 import mpm
 
 ROCK = 7  # solid tag of the rock step
-COLOURS = {  # material id -> RGB
-    mpm.WATER: (40, 110, 230),
-    mpm.SAND: (225, 185, 95),
-    mpm.JELLY: (220, 70, 140),
-    mpm.SNOW: (240, 240, 250),
-}
-BACKGROUND = (18, 20, 28)
-SOLID = (95, 90, 85)
 
 
 def build_world(threads: int = 0) -> mpm.World:
@@ -42,41 +33,6 @@ def build_world(threads: int = 0) -> mpm.World:
     world.add_circle(2.1, 0.0, 0.4, material=mpm.SAND, seed=2)           # sand pile on the right floor
     world.add_rect(1.2, 0.3, 1.4, 0.45, material=mpm.JELLY, seed=3)      # a jelly block on the rock
     return world
-
-
-def render(world: mpm.World, scale: int = 3) -> np.ndarray:
-    """Rasterise the world into an (H, W, 3) uint8 image, y up (row 0 of the image = top)."""
-    w, h = world.grid
-    img = np.empty((h * scale, w * scale, 3), np.uint8)
-    img[:] = BACKGROUND
-    solid = np.repeat(np.repeat(world.solid_map != 0, scale, axis=0), scale, axis=1)
-    img[solid] = SOLID
-    xy = world.positions()
-    mats = world.materials()
-    px = np.clip((xy[:, 0] / world.cell_size * scale).astype(int), 0, w * scale - 1)
-    py = np.clip((xy[:, 1] / world.cell_size * scale).astype(int), 0, h * scale - 1)
-    for mid, rgb in COLOURS.items():
-        sel = mats == mid
-        for dx in (0, 1):  # 2x2 pixel dots
-            for dy in (0, 1):
-                img[np.clip(py[sel] + dy, 0, h * scale - 1), np.clip(px[sel] + dx, 0, w * scale - 1)] = rgb
-    return img[::-1]  # the simulation's row 0 is the bottom
-
-
-def write_png(path: str, rgb: np.ndarray) -> None:
-    """Write an (H, W, 3) uint8 array as an 8-bit RGB PNG."""
-    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
-    h, w, _ = rgb.shape
-    raw = np.concatenate([np.zeros((h, 1), np.uint8), rgb.reshape(h, w * 3)], axis=1)  # filter 0 per row
-
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-
-    with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n")
-        f.write(chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)))
-        f.write(chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)))
-        f.write(chunk(b"IEND", b""))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,6 +46,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames < 1 or args.seconds < 0 or args.fps <= 0:
         ap.error("need --frames >= 1, --seconds >= 0, --fps > 0")
 
+    try:
+        import matplotlib.image
+    except ImportError:
+        print("dam_break writes its PNG with matplotlib: pip install './bindings[view]' (or matplotlib)",
+              file=sys.stderr)
+        return 2
+
     with build_world(args.threads) as world:
         print("mpm %s: %d particles (%d water, %d sand, %d jelly)" % (
             mpm.version, len(world), world.count(mpm.mask(mpm.WATER)),
@@ -102,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         substeps = 0
         for k in range(steps + 1):
             if k in shots:
-                frames.append(render(world))
+                frames.append(world.image(scale=3))
             if k < steps:
                 substeps += world.step(dt)
         s = world.stats
@@ -117,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     for i, img in enumerate(frames):
         r, c = divmod(i, cols)
         sheet[r * (fh + gap): r * (fh + gap) + fh, c * (fw + gap): c * (fw + gap) + fw] = img
-    write_png(args.out, sheet)
+    matplotlib.image.imsave(args.out, sheet)
     print("wrote %s (%dx%d, %d frames)" % (args.out, sheet.shape[1], sheet.shape[0], len(frames)))
     return 0
 
