@@ -25,11 +25,22 @@ LDLIBS_LIB := -fopenmp -lm
 LIB_SRC := $(wildcard libmpm/src/*.c)
 LIB_OBJ := $(patsubst libmpm/src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
 LIB_A   := $(BUILD)/libmpm.a
-LIB_SO  := $(BUILD)/libmpm.so
 PC      := $(BUILD)/libmpm.pc
 INCLUDE := libmpm/include
 
-.PHONY: all lib deps deps-check deps-game test test-c test-readme examples install clean play bench
+# The version is defined once, in mpm.h (MPM_VERSION_MAJOR/MINOR/PATCH)
+VERSION := $(shell sed -n 's/^\#define MPM_VERSION_\(MAJOR\|MINOR\|PATCH\) \([0-9]*\).*/\2/p' libmpm/include/mpm.h | paste -sd.)
+VERSION_MAJOR := $(firstword $(subst ., ,$(VERSION)))
+# The shared library as distributions lay it out: the file libmpm.so.<major>.<minor>.<patch>
+# with SONAME libmpm.so.<major> (what programs record and the loader looks for), and the
+# symlinks libmpm.so.<major> -> the file and libmpm.so -> libmpm.so.<major> (what -lmpm finds).
+SONAME      := libmpm.so.$(VERSION_MAJOR)
+LIB_SO_FILE := libmpm.so.$(VERSION)
+LIB_SO      := $(BUILD)/libmpm.so
+# exports only mpm_* (libmpm/libmpm.map)
+LIB_MAP     := libmpm/libmpm.map
+
+.PHONY: all lib deps deps-check deps-game test test-c test-readme test-install examples install clean play bench
 all: lib
 lib: $(LIB_A) $(LIB_SO) $(PC)
 
@@ -46,19 +57,28 @@ $(BUILD)/obj:
 $(LIB_A): $(LIB_OBJ)
 	rm -f $@ && ar rcs $@ $^
 
-$(LIB_SO): $(LIB_OBJ)
-	$(CC) -shared -o $@ $^ $(LDLIBS_LIB)
+$(BUILD)/$(LIB_SO_FILE): $(LIB_OBJ) $(LIB_MAP)
+	$(CC) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=$(LIB_MAP) -o $@ $(LIB_OBJ) $(LDLIBS_LIB)
 
-# The version is defined once, in mpm.h (MPM_VERSION_MAJOR/MINOR/PATCH)
-VERSION := $(shell sed -n 's/^\#define MPM_VERSION_\(MAJOR\|MINOR\|PATCH\) \([0-9]*\).*/\2/p' libmpm/include/mpm.h | paste -sd.)
-PC_TEXT = prefix=$(1)\nlibdir=$(2)\nincludedir=$(3)\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: $(VERSION)\nCflags: -I$${includedir}\nLibs: -L$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n
+$(BUILD)/$(SONAME): $(BUILD)/$(LIB_SO_FILE)
+	ln -sf $(LIB_SO_FILE) $@
+
+$(LIB_SO): $(BUILD)/$(SONAME)
+	ln -sf $(SONAME) $@
+
+# Libs carries -Wl,-rpath,${libdir}: a program linked with `pkg-config --libs [--static]
+# libmpm` finds libmpm.so.<major> in its prefix without LD_LIBRARY_PATH or ldconfig,
+# wherever PREFIX is.
+PC_TEXT = prefix=$(1)\nlibdir=$(2)\nincludedir=$(3)\n\nName: libmpm\nDescription: 2D MLS-MPM simulation library\nVersion: $(VERSION)\nCflags: -I$${includedir}\nLibs: -L$${libdir} -Wl,-rpath,$${libdir} -lmpm\nLibs.private: -fopenmp -lm\n
 $(PC): Makefile | $(BUILD)/obj
 	printf '$(call PC_TEXT,$(abspath $(BUILD)),$${prefix},$(abspath $(INCLUDE)))' > $@
 
 install: lib
 	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include
 	install -m 644 $(LIB_A) $(DESTDIR)$(PREFIX)/lib/
-	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/$(LIB_SO_FILE) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf $(LIB_SO_FILE) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(PREFIX)/lib/libmpm.so
 	install -m 644 libmpm/include/mpm.h $(DESTDIR)$(PREFIX)/include/
 	printf '$(call PC_TEXT,$(PREFIX),$${prefix}/lib,$${prefix}/include)' > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libmpm.pc
 
@@ -95,8 +115,9 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 # CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
 # parent, so Check runs every test in-process (each test creates its own world).
 # The Check suite runs even when the README's example fails; both are reported.
-test-c: $(BUILD)/test_mpm $(BUILD)/hello
+test-c: $(BUILD)/test_mpm $(BUILD)/hello lib
 	@rc=0; $(MAKE) --no-print-directory test-readme || { echo "test-c: the README's C example FAILED"; rc=1; }; \
+	$(MAKE) --no-print-directory test-install || { echo "test-c: the install and export checks FAILED"; rc=1; }; \
 	CK_FORK=no OMP_WAIT_POLICY=passive $(BUILD)/test_mpm || { echo "test-c: the Check suite FAILED"; rc=1; }; \
 	exit $$rc
 
@@ -124,6 +145,13 @@ test-readme: $(BUILD)/hello
 	$(BUILD)/hello
 	@awk '/^```c$$/{f=1;next} /^```$$/{if(f)exit} f' README.md | diff - examples/hello.c \
 	  && echo "README C example matches examples/hello.c"
+
+# make install into a temporary PREFIX, then the README's pkg-config line builds and runs
+# examples/hello.c there (tests/install/test_install.sh); libmpm.so exports exactly the
+# MPM_API functions of mpm.h (tests/install/test_exports.sh).
+test-install: lib
+	MAKE="$(MAKE)" tests/install/test_install.sh
+	tests/install/test_exports.sh $(LIB_SO)
 
 -include bindings/bindings.mk
 -include game/game.mk
