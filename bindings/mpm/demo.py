@@ -75,23 +75,29 @@ def _show(world: World, args: argparse.Namespace) -> int:
     from matplotlib.animation import FuncAnimation
 
     if plt.get_backend().lower() in ("agg", "pdf", "ps", "svg", "pgf", "cairo", "template"):
-        print("python -m mpm: matplotlib's backend %r cannot open a window; write a file instead: "
-              "python -m mpm --out demo.png" % plt.get_backend(), file=sys.stderr)
+        print("python -m mpm: matplotlib's backend %r cannot open a window (matplotlib found no GUI "
+              "toolkit: install tkinter, e.g. python3-tk on Debian, or PyQt, or set MPLBACKEND); "
+              "write a file instead: python -m mpm --out demo.png" % plt.get_backend(), file=sys.stderr)
         return 2
     fig, ax = plt.subplots(figsize=(GRID[0] * args.scale / 100, GRID[1] * args.scale / 100 + 0.4))
     ax.set_axis_off()
     shown = ax.imshow(world.image(args.scale), interpolation="nearest")
     title = ax.set_title("libmpm demo: t = 0.00 s")
     dt = 1.0 / args.fps
+    shown_frames = [0]
 
     def update(_frame: int):
         world.step(dt)
         shown.set_data(world.image(args.scale))
         title.set_text("libmpm demo: t = %.2f s, %d particles" % (world.time, len(world)))
+        shown_frames[0] += 1
+        if args.frames and shown_frames[0] >= args.frames:
+            plt.close(fig)
         return shown, title
 
     fig.mpm_animation = FuncAnimation(fig, update, interval=1000 * dt, cache_frame_data=False)  # kept alive
     plt.show()
+    print("showed %d frames in a %s window (t = %.2f s)" % (shown_frames[0], plt.get_backend(), world.time))
     return 0
 
 
@@ -102,10 +108,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--seconds", type=float, default=1.0, help="simulated time written to --out (default: %(default)s)")
     ap.add_argument("--fps", type=float, default=30.0, help="frames per simulated second (default: %(default)s)")
     ap.add_argument("--scale", type=int, default=4, help="pixels per cell edge, 1..64 (default: %(default)s)")
+    ap.add_argument("--frames", type=int, default=0,
+                    help="close the window after this many frames (default: 0, run until it is closed)")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads, 0 = default")
     args = ap.parse_args(argv)
-    if not (args.seconds >= 0 and args.fps > 0 and 1 <= args.scale <= 64):
-        ap.error("need --seconds >= 0, --fps > 0 and --scale in 1..64")
+    if not (args.seconds >= 0 and args.fps > 0 and 1 <= args.scale <= 64 and args.frames >= 0):
+        ap.error("need --seconds >= 0, --fps > 0, --scale in 1..64 and --frames >= 0")
     if args.out is None and not _display_available():
         print("python -m mpm: no display ($DISPLAY and $WAYLAND_DISPLAY are unset), so no window; "
               "write a file instead: python -m mpm --out demo.png (or demo.gif)", file=sys.stderr)

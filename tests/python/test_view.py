@@ -1,5 +1,6 @@
 """World.image() and the demo of ``python -m mpm`` (PNG, GIF, and no window without a display)."""
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -113,3 +114,38 @@ def test_python_m_mpm_without_a_display_asks_for_out(tmp_path):
     assert res.returncode == 2
     assert "no display" in res.stderr and "--out demo.png" in res.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture
+def xvfb_display():
+    """A private X display from Xvfb (skips when Xvfb is not installed)."""
+    import shutil
+
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        pytest.skip("Xvfb is not installed, so no display to open a window on")
+    r, w = os.pipe()
+    proc = subprocess.Popen([xvfb, "-displayfd", str(w), "-screen", "0", "800x600x24", "-nolisten", "tcp"],
+                            pass_fds=(w,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(w)
+    try:
+        with os.fdopen(r) as f:
+            number = f.readline().strip()  # written once the server is ready
+        assert number.isdigit(), "Xvfb did not start"
+        yield ":" + number
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+
+
+def test_python_m_mpm_shows_a_window_when_there_is_a_display(tmp_path, xvfb_display):
+    pytest.importorskip("matplotlib")
+    env = {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "WAYLAND_DISPLAY")}
+    env["DISPLAY"] = xvfb_display
+    res = _demo(tmp_path, "--frames", "3", "--scale", "2", env=env)
+    if res.returncode == 2 and "no GUI toolkit" in res.stderr:
+        pytest.skip("matplotlib has no GUI toolkit here (tkinter, Qt, GTK, wx)")
+    assert res.returncode == 0, res.stderr
+    m = re.search(r"showed (\d+) frames in a (\S+) window", res.stdout)
+    assert m and int(m.group(1)) == 3 and m.group(2).lower() != "agg", res.stdout
+    assert list(tmp_path.iterdir()) == []  # a window, no file
