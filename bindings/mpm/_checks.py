@@ -21,6 +21,7 @@ _FLT_MAX = float(np.finfo(np.float32).max)
 Number = Union[int, float]
 ArrayLike = Union[np.ndarray, Sequence[Sequence[float]]]
 
+
 def _finite(name: str, value: Number) -> float:
     # numbers.Real only: float("0.01") would accept strings, and bools are a mistake here
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
@@ -33,11 +34,13 @@ def _finite(name: str, value: Number) -> float:
         raise InvalidArgumentError("%s must be finite (as float32), got %r" % (name, value))
     return x
 
+
 def _real(name: str, value: Number) -> float:
     """A real number for a float field; finiteness and range are left to C (inf/NaN pass through)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError("%s must be a real number, got %r" % (name, value))
     return float(value)  # cffi rounds it to the float field (out of range -> inf, which C rejects)
+
 
 def _integer(name: str, value: int, lo: int, hi: int, error: Optional[type] = None) -> int:
     try:
@@ -47,6 +50,7 @@ def _integer(name: str, value: int, lo: int, hi: int, error: Optional[type] = No
     if not lo <= i <= hi:
         raise (error or InvalidArgumentError)("%s must be in [%d, %d], got %d" % (name, lo, hi, i))
     return i
+
 
 def _points(name: str, data: ArrayLike) -> np.ndarray:
     """Validate an (N, 2) array of real numbers; return it as C-contiguous float32."""
@@ -66,9 +70,11 @@ def _points(name: str, data: ArrayLike) -> np.ndarray:
         )
     return out
 
+
 def _f32_shortest(x: float) -> float:
     """The shortest decimal that rounds to the same float32 (e.g. -9.81, not -9.8100004196)."""
     return float(np.format_float_positional(np.float32(x), unique=True, trim="-"))
+
 
 def _positive(name: str, value: Number) -> float:
     x = _finite(name, value)

@@ -10,6 +10,7 @@ from typing import Optional
 
 from ._mpm_cffi import ffi, lib
 
+
 class Status(enum.IntEnum):
     """Status codes of the C API (``mpmStatus``); negative values are errors."""
 
@@ -21,6 +22,7 @@ class Status(enum.IntEnum):
     ERR_MATERIAL = lib.MPM_ERR_MATERIAL
     ERR_NOMEM = lib.MPM_ERR_NOMEM
     ERR_UNSTABLE = lib.MPM_ERR_UNSTABLE
+
 
 class MpmError(Exception):
     """Base class of every error raised by libmpm or by this layer's input checks.
@@ -49,20 +51,24 @@ class MpmError(Exception):
         # the C status name stays available as .status_name
         return self.message or self.status_name
 
+
 class NullArgumentError(MpmError, ValueError):
     """``MPM_ERR_NULL``: a required argument was missing (also: the world is closed)."""
 
     status = lib.MPM_ERR_NULL
+
 
 class InvalidArgumentError(MpmError, ValueError):
     """``MPM_ERR_INVALID``: a value was NaN, infinite, out of range, or of the wrong shape."""
 
     status = lib.MPM_ERR_INVALID
 
+
 class OutOfDomainError(MpmError, ValueError):
     """``MPM_ERR_OUT_OF_DOMAIN``: a point lies outside the domain interior or in a solid cell."""
 
     status = lib.MPM_ERR_OUT_OF_DOMAIN
+
 
 class CapacityError(MpmError, ValueError):
     """``MPM_ERR_CAPACITY``: the world's particle capacity (or an output array) is too small.
@@ -73,15 +79,18 @@ class CapacityError(MpmError, ValueError):
 
     status = lib.MPM_ERR_CAPACITY
 
+
 class MaterialError(MpmError, ValueError):
     """``MPM_ERR_MATERIAL``: unknown or unset material id (or a model change of a slot in use)."""
 
     status = lib.MPM_ERR_MATERIAL
 
+
 class OutOfMemoryError(MpmError, MemoryError):
     """``MPM_ERR_NOMEM``: a memory allocation in the library failed."""
 
     status = lib.MPM_ERR_NOMEM
+
 
 class SimulationUnstable(MpmError, RuntimeError):
     """``MPM_ERR_UNSTABLE``: a step could not keep the state finite (the message names the check)."""
@@ -102,10 +111,12 @@ _ERRORS = {
     )
 }
 
+
 def _error_for(status: int, message: str) -> MpmError:
     """The exception for a negative C status (an unknown code gives a plain MpmError)."""
     cls = _ERRORS.get(int(status), MpmError)
     return cls(message, status)
+
 
 def _status_name(status: int) -> str:
     return ffi.string(lib.mpm_status_string(status)).decode("utf-8", "replace")

@@ -17,6 +17,7 @@ from .errors import InvalidArgumentError, MaterialError
 #: Number of material slots in a world (ids 0 .. MAX_MATERIALS-1).
 MAX_MATERIALS: int = int(lib.MPM_MAX_MATERIALS)
 
+
 class MaterialId(int):
     """A material id, 0 .. MAX_MATERIALS-1.  Where a mask is expected it selects
     that one material; ``WATER | SAND`` is a :class:`Mask`."""
@@ -32,6 +33,7 @@ class MaterialId(int):
 
     __ror__ = __or__
 
+
 class _Bits(int):
     """A 32-bit mask; built only from an integer (not a bool) in 0 .. 2^32 - 1."""
 
@@ -41,6 +43,7 @@ class _Bits(int):
         if not 0 <= int(bits) <= 0xFFFFFFFF:
             raise InvalidArgumentError("a %s has 32 bits: got %d" % (cls.__name__, int(bits)))
         return super().__new__(cls, int(bits))
+
 
 class Mask(_Bits):
     """A set of materials as a bit mask (bit m selects material id m): build it
@@ -69,6 +72,7 @@ class Mask(_Bits):
         if int(self) == 0xFFFFFFFF:
             return "mpm.ALL"
         return "mpm.mask(%s)" % ", ".join(repr(MaterialId(m)) if m < MAX_MATERIALS else str(m) for m in self.materials)
+
 
 class SolidMask(_Bits):
     """A set of solid tags as a bit mask, for the ``where`` argument of the solid
@@ -109,10 +113,12 @@ JELLY: MaterialId = MaterialId(int(lib.MPM_JELLY))
 SNOW: MaterialId = MaterialId(int(lib.MPM_SNOW))
 MaterialId._names.update({int(WATER): "WATER", int(SAND): "SAND", int(JELLY): "JELLY", int(SNOW): "SNOW"})
 
+
 def _material_id(value: int) -> int:
     if isinstance(value, (Mask, SolidMask)):
         raise TypeError("material must be one material id, got the mask %r" % (value,))
     return _integer("material", value, 0, MAX_MATERIALS - 1, MaterialError)
+
 
 def _as_mask(value: object, name: str = "mask") -> Mask:
     """A material mask from a Mask, a material id, or a sequence of ids; never
@@ -126,8 +132,10 @@ def _as_mask(value: object, name: str = "mask") -> Mask:
     raise TypeError("%s must be a material mask: mpm.mask(mpm.WATER, ...), a material id such as mpm.SAND, "
                     "a sequence of ids, or mpm.ALL; got %r (a bare int is not taken as a mask)" % (name, value))
 
+
 def _mask(value: object, name: str = "mask") -> int:
     return int(_as_mask(value, name))
+
 
 def _as_where(value: object) -> SolidMask:
     if isinstance(value, SolidMask):
@@ -136,6 +144,7 @@ def _as_where(value: object) -> SolidMask:
         return solid_mask(*value)
     raise TypeError("where must be a solid tag mask: mpm.solid_mask(tag, ...), a sequence of tags, or "
                     "mpm.SOLID_ANY; got %r (a bare int is not taken as a mask)" % (value,))
+
 
 def mask(*materials: int) -> Mask:
     """Material mask selecting the given material ids, e.g. ``mask(WATER, SAND)``.
@@ -146,6 +155,7 @@ def mask(*materials: int) -> Mask:
     for mid in materials:
         m |= 1 << _material_id(mid)
     return Mask(m)
+
 
 def solid_mask(*tags: int) -> SolidMask:
     """Solid tag mask selecting the given tags (0 = empty, 1..30, 31 = border),

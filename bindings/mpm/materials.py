@@ -10,6 +10,7 @@ from ._checks import _f32_shortest, _finite
 from ._mpm_cffi import ffi, lib
 from .errors import MaterialError
 
+
 class Model(enum.IntEnum):
     """Constitutive model of a material (``mpmModel``)."""
 
@@ -42,6 +43,7 @@ _MATERIAL_DOCS = {
     "wall_friction": "Coulomb friction against solids (boundary 'separate'), >= 0",
 }
 
+
 def _c_material_fields(cls):
     """Give ``cls`` one float field (default 0.0) per C field, in C order, then make it a dataclass."""
     ann = {"model": Model}
@@ -53,9 +55,8 @@ def _c_material_fields(cls):
         "``%s`` (%s)" % (f, _MATERIAL_DOCS.get(f, "see mpm.h")) for f in _MATERIAL_FIELDS)
     return dataclasses.dataclass(frozen=True)(cls)
 
+
 @_c_material_fields
-
-
 class Material:
     """Parameters of one material (``mpmMaterialDef``); fields a model does not use are ignored.
 

@@ -19,6 +19,7 @@ from .masks import (MASK_ALL, MAX_MATERIALS, SOLID_ANY, SOLID_BORDER, WATER, Mas
 from .materials import Material
 from . import view as _view
 
+
 class Boundary(enum.IntEnum):
     """Grid boundary condition at solid cells (``mpmBoundary``)."""
 
@@ -26,9 +27,8 @@ class Boundary(enum.IntEnum):
     STICKY = lib.MPM_BOUNDARY_STICKY
     SEPARATE = lib.MPM_BOUNDARY_SEPARATE
 
+
 @dataclasses.dataclass(frozen=True)
-
-
 class Stats:
     """World statistics (``mpmStats``), refreshed by every call that changes particles."""
 
@@ -46,13 +46,17 @@ class Stats:
 
 _D = lib.mpm_world_default()
 
+
 def _destructor():
     """The destructor handed to ffi.gc: ``mpm._WORLD_DESTROY``, looked up on the
     package at creation (so a test can spy on it) and bound to the world, so it
     survives interpreter shutdown."""
     pkg = sys.modules.get(__package__)
     return getattr(pkg, "_WORLD_DESTROY", lib.mpm_world_destroy)
+
+
 _BOUNDARY_NAMES = {b.name.lower(): b for b in Boundary}
+
 
 def _boundary(value: Union[str, int, Boundary]) -> Boundary:
     if isinstance(value, str):
@@ -66,6 +70,7 @@ def _boundary(value: Union[str, int, Boundary]) -> Boundary:
         return Boundary(operator.index(value))
     except (TypeError, ValueError):
         raise InvalidArgumentError("unknown boundary %r" % (value,)) from None
+
 
 class World:
     """A 2D MLS-MPM world (an ``mpmWorld``), freed when garbage collected or closed.
