@@ -13,9 +13,11 @@ Where the libmpm sources are looked for, in order:
    ``libmpm/``);
 3. ``./libmpm`` next to this file (the copy bundled into an sdist).
 
-The sources found are copied into ``build/_libmpm/`` (keeping their
-modification times, so setuptools rebuilds when a source changes) and compiled
-from there with relative paths.
+The sources found are mirrored into ``build/_libmpm/`` (files removed from
+``src/`` are removed there too) and compiled from there with relative paths.
+Every build compiles them afresh: ``setup.py`` empties ``build/lib*`` and
+``build/temp*`` before building, and cffi's in-place ``compile`` (below) forces
+a rebuild.
 
 Flags: ``-std=c99 -O3 -fno-math-errno -fno-trapping-math -fopenmp`` (as the
 Makefile: sqrtf as one instruction, and selects may compute both sides, so the
