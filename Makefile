@@ -114,7 +114,7 @@ $(BUILD)/test_mpm: $(TEST_SRC) $(wildcard tests/c/*.h) $(LIB_A) | deps-check
 
 # CK_FORK=no: GNU OpenMP is not fork-safe once a parallel region ran in the
 # parent, so Check runs every test in-process (each test creates its own world).
-# The Check suite runs even when the README's example fails; both are reported.
+# The Check suite runs even when the README's example or the install checks fail; each is reported.
 test-c: $(BUILD)/test_mpm $(BUILD)/hello lib
 	@rc=0; $(MAKE) --no-print-directory test-readme || { echo "test-c: the README's C example FAILED"; rc=1; }; \
 	$(MAKE) --no-print-directory test-install || { echo "test-c: the install and export checks FAILED"; rc=1; }; \
