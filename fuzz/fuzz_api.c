@@ -5,7 +5,8 @@
  * picked from valid values and from NaN, Inf, huge, zero and negative ones;
  * or a huge but valid world, up to 8195 x 8194 cells with capacity 2^20,
  * where 32-bit sizes overflow), then up to 48 operations: add, add with volume, fill rect/circle, erase,
- * convert, solid rect/circle/map edits, set material, set gravity, step, and
+ * convert, solid rect/circle/map edits, set material, set gravity, step,
+ * snapshot and restore, and
  * every query, with random arguments of the same kinds and NULL pointers.
  *
  * Oracles, checked after every operation (a violation traps, so libFuzzer
@@ -16,6 +17,9 @@
  *   - the count never exceeds the capacity; counts agree between queries;
  *   - a step returns substeps >= 0 or an error; after MPM_ERR_UNSTABLE the
  *     state is still finite and inside;
+ *   - a snapshot restores to the same hash, and a restore of edited or cut
+ *     bytes either fails and changes nothing or gives a world that passes
+ *     every oracle above;
  *   - the region oracle: every count, erase and convert returns the number a
  *     brute-force double-precision test of each particle gives (the rule in
  *     mpm.h), every particle a fill adds lies in its region, a region that
@@ -383,9 +387,33 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             r = mpm_world_set_gravity(w, fval(&in, -100, 100), fval(&in, -100, 100));
             if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
             break;
+        case 15: { /* snapshot: round trip, then a restore of it, maybe edited (checksum fixed or not) or cut short */
+            if (huge) break;
+            size_t sn = mpm_world_snapshot_size(w);
+            unsigned char *b = malloc(sn);
+            ORACLE(b && mpm_world_snapshot(w, b, sn) == MPM_OK && mpm_world_snapshot(w, b, sn - 1) == MPM_ERR_CAPACITY);
+            mpmWorld *c = NULL;
+            ORACLE(mpm_world_create_from_snapshot(b, sn, &c) == MPM_OK && mpm_world_hash(c) == h0);
+            mpm_world_destroy(c);
+            /* edits anywhere with the checksum left stale, or past the definition (so that the
+             * grid and capacity, which size this harness's buffers, stay) with the checksum fixed */
+            unsigned how = u8(&in), edits = how % 4, fix = how & 4;
+            const size_t keep = fix ? 56 + sizeof(mpmWorldDef) : 0;
+            for (unsigned k = 0; k < edits; k++) b[keep + u32(&in) % (sn - keep)] = u8(&in);
+            if (edits && fix) { /* a valid checksum over the edited payload (header: 56 bytes, sum at 24) */
+                uint64_t sum = 14695981039346656037ull;
+                for (size_t k = 56; k < sn; k++) sum = (sum ^ b[k]) * 1099511628211ull;
+                memcpy(b + 24, &sum, sizeof sum);
+            }
+            size_t len = u8(&in) == 3 ? u32(&in) % (sn + 1) : sn;
+            r = mpm_world_restore(w, b, len);
+            if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
+            if (r == MPM_OK && !edits && len == sn) ORACLE(mpm_world_hash(w) == h0);
+            free(b);
+            break;
+        }
         case 13:
-        case 14:
-        case 15: {
+        case 14: {
             is_step = 1;
             static const float dts[] = {1.0f / 60.0f, 1e-3f, 1e-5f, 0.1f, 0.0f, -1.0f, NAN, INFINITY, 1e30f, 1e-40f};
             float dt = dts[u8(&in) % 10];
