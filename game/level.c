@@ -40,6 +40,145 @@ long level_water_available(const Level *lvl)
     return n;
 }
 
+/* ---- free space for notes ------------------------------------------------- */
+
+static void mark_disc(unsigned char busy[LEVEL_H][LEVEL_W], float cx, float cy, float r)
+{
+    for (int y = (int)floorf(cy - r); y <= (int)ceilf(cy + r); y++)
+        for (int x = (int)floorf(cx - r); x <= (int)ceilf(cx + r); x++) {
+            if (x < 0 || y < 0 || x >= LEVEL_W || y >= LEVEL_H)
+                continue;
+            float dx = x + 0.5f - cx, dy = y + 0.5f - cy;
+            if (dx * dx + dy * dy <= r * r)
+                busy[y][x] = 1;
+        }
+}
+
+void level_busy_cells(const Level *lvl, unsigned char busy[LEVEL_H][LEVEL_W])
+{
+    memset(busy, 0, sizeof(unsigned char) * LEVEL_H * LEVEL_W);
+    for (int y = 0; y < LEVEL_H; y++)
+        for (int x = 0; x < LEVEL_W; x++) {
+            char c = lvl->map[y][x];
+            if (c != MAP_WATER && c != MAP_POISON && c != MAP_SAND)
+                continue;
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++)
+                    if (y + dy >= 0 && y + dy < LEVEL_H && x + dx >= 0 && x + dx < LEVEL_W)
+                        busy[y + dy][x + dx] = 1;
+        }
+    for (int k = 0; k < lvl->spout_count; k++)
+        mark_disc(busy, lvl->spouts[k].x, lvl->spouts[k].y, LEVEL_BUSY_SPOUT);
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        mark_disc(busy, lvl->duck_x[d], lvl->duck_y[d], LEVEL_BUSY_DUCK);
+    for (int y = lvl->inlet_y - LEVEL_BUSY_INLET; y < lvl->inlet_y + lvl->inlet_h + LEVEL_BUSY_INLET; y++)
+        for (int x = lvl->inlet_x - LEVEL_BUSY_INLET; x < lvl->inlet_x + lvl->inlet_w + LEVEL_BUSY_INLET; x++)
+            if (x >= 0 && y >= 0 && x < LEVEL_W && y < LEVEL_H)
+                busy[y][x] = 1;
+}
+
+int level_free_spot(const Level *lvl, int w, int h, int *x, int *y)
+{
+    if (w < 1 || h < 1 || w > LEVEL_W - 2 || h > LEVEL_H - 2)
+        return -1;
+    static unsigned char busy[LEVEL_H][LEVEL_W];
+    level_busy_cells(lvl, busy);
+    /* summed-area tables of busy and open cells */
+    static int sb[LEVEL_H + 1][LEVEL_W + 1], so[LEVEL_H + 1][LEVEL_W + 1];
+    for (int r = 0; r <= LEVEL_H; r++)
+        for (int c = 0; c <= LEVEL_W; c++) {
+            if (r == 0 || c == 0) {
+                sb[r][c] = so[r][c] = 0;
+                continue;
+            }
+            int open = !level_is_solid_char(lvl->map[r - 1][c - 1]);
+            sb[r][c] = busy[r - 1][c - 1] + sb[r - 1][c] + sb[r][c - 1] - sb[r - 1][c - 1];
+            so[r][c] = open + so[r - 1][c] + so[r][c - 1] - so[r - 1][c - 1];
+        }
+    long best = -1;
+    int best_busy = -1;
+    for (int r = 1; r + h <= LEVEL_H - 1; r++)
+        for (int c = 1; c + w <= LEVEL_W - 1; c++) {
+            int nb = sb[r + h][c + w] - sb[r][c + w] - sb[r + h][c] + sb[r][c];
+            int no = so[r + h][c + w] - so[r][c + w] - so[r + h][c] + so[r][c];
+            int dx = c + w / 2 - LEVEL_W / 2;
+            long dist = (long)(dx < 0 ? -dx : dx) + 2L * r; /* nearest the top centre */
+            long score = (long)nb * 1000000L + (long)no * 1000L + dist;
+            if (best < 0 || score < best) {
+                best = score;
+                best_busy = nb;
+                *x = c;
+                *y = r;
+            }
+        }
+    return best_busy;
+}
+
+int level_wrap_text(const char *s, int width, char lines[][128], int maxl)
+{
+    int n = 0;
+    if (width > 127)
+        width = 127;
+    if (width < 1)
+        width = 1;
+    while (*s == ' ')
+        s++;
+    while (*s && n < maxl) {
+        size_t len = strlen(s);
+        int take = len > 127 ? 127 : (int)len;
+        if (take > width) {
+            take = width;
+            while (take > 0 && s[take] != ' ')
+                take--;
+            if (take == 0)
+                take = width;
+        }
+        memcpy(lines[n], s, (size_t)take);
+        lines[n][take] = '\0';
+        while (take > 0 && lines[n][take - 1] == ' ')
+            lines[n][--take] = '\0';
+        n++;
+        s += take;
+        while (*s == ' ')
+            s++;
+    }
+    return n;
+}
+
+int level_hint_place(const Level *lvl, HintPlace *out)
+{
+    static const int wraps[] = {44, 34, 26};
+    memset(out, 0, sizeof *out);
+    out->busy = -1;
+    if (!lvl->hint[0])
+        return -1;
+    for (size_t k = 0; k < sizeof wraps / sizeof wraps[0]; k++) {
+        char lines[HINT_MAX_LINES][128];
+        int n = level_wrap_text(lvl->hint, wraps[k], lines, HINT_MAX_LINES), longest = 0;
+        for (int i = 0; i < n; i++)
+            if ((int)strlen(lines[i]) > longest)
+                longest = (int)strlen(lines[i]);
+        int wpx = longest * HINT_CHAR_PX - 2 + 2 * HINT_MARGIN_PX, hpx = n * HINT_LINE_PX + 14;
+        int w = (wpx + HINT_CELL_PX - 1) / HINT_CELL_PX, h = (hpx + HINT_CELL_PX - 1) / HINT_CELL_PX;
+        int x, y;
+        int busy = level_free_spot(lvl, w, h, &x, &y);
+        if (busy < 0)
+            continue;
+        if (out->busy < 0 || busy < out->busy) {
+            out->x = x;
+            out->y = y;
+            out->w = w;
+            out->h = h;
+            out->wrap = wraps[k];
+            out->lines = n;
+            out->busy = busy;
+        }
+        if (busy == 0)
+            break;
+    }
+    return out->busy < 0 ? -1 : 0;
+}
+
 /* ---- tokenizer over one header value --------------------------------------- */
 
 typedef struct Tok {

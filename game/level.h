@@ -84,4 +84,41 @@ long level_water_available(const Level *lvl);
 /* 1 if the map character is solid terrain. */
 int level_is_solid_char(char c);
 
+/* Map cells a note on screen (the hint) should not cover: water, poison and
+ * sand with one cell around them, LEVEL_BUSY_SPOUT cells around a spout's
+ * nozzle, LEVEL_BUSY_DUCK around a duck and LEVEL_BUSY_INLET around the inlet.
+ * busy[r][c] = 1 for those, 0 elsewhere. */
+#define LEVEL_BUSY_SPOUT 5
+#define LEVEL_BUSY_DUCK 4
+#define LEVEL_BUSY_INLET 3
+void level_busy_cells(const Level *lvl, unsigned char busy[LEVEL_H][LEVEL_W]);
+
+/* Where to put a w x h cell note: the top-left cell (*x, *y) of the rectangle,
+ * inside the map's border, that covers the fewest busy cells, then the fewest
+ * empty (open) cells, then lies nearest the top centre. Returns the number of
+ * busy cells it covers (0 when there is free space), or -1 if it does not fit. */
+int level_free_spot(const Level *lvl, int w, int h, int *x, int *y);
+
+/* Word-wrap s into at most maxl lines of at most width characters (a word
+ * longer than width is cut). Returns the number of lines. */
+int level_wrap_text(const char *s, int width, char lines[][128], int maxl);
+
+/* The hint's panel as the renderer draws it: text at 12 px per character and
+ * 20 px per line with a 16 px margin, on 10 px map cells. */
+#define HINT_CHAR_PX 12
+#define HINT_LINE_PX 20
+#define HINT_MARGIN_PX 16
+#define HINT_CELL_PX 10
+#define HINT_MAX_LINES 5
+typedef struct HintPlace {
+    int x, y, w, h;     /* the panel in map cells: top-left cell and size */
+    int wrap;           /* characters per line */
+    int lines;          /* lines of text */
+    int busy;           /* busy cells it covers (level_busy_cells) */
+} HintPlace;
+/* Place lvl's hint: wrapped at 44, then 34, then 26 characters, the first
+ * width with a spot that covers no busy cell, else the one that covers the
+ * fewest. Returns 0, or -1 if the level has no hint. */
+int level_hint_place(const Level *lvl, HintPlace *out);
+
 #endif

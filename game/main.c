@@ -33,7 +33,7 @@ typedef struct Options {
     const char *progress;
     const char *inject;     /* drive the window's mouse from a script (tests) */
     int threads;
-    int headless, stats, menu, check, no_save, quiet;
+    int headless, stats, menu, end_screen, check, no_save, quiet, unlock_all;
     long frames;            /* 0 = unlimited in a window, 3600 headless */
 } Options;
 
@@ -53,6 +53,12 @@ typedef struct App {
     int have_play;
     Renderer rend;
     int in_menu, sel, hover;
+    int in_end;             /* the end-of-game screen */
+    char note[120];         /* menu message (a locked level was chosen) */
+    double note_until;      /* ms (now_ms) when it goes away */
+    int debug;              /* F3: fps, particles, substeps */
+    int opened;             /* the current level's win unlocked the next one */
+    int wmx, wmy;           /* mouse, window pixels (-1: outside) */
     int paused;
     int mouse_down, mouse_in, moved;
     float mx, my;           /* brush, level cells */
@@ -89,6 +95,9 @@ static void usage(FILE *f)
             "  --frames N          stop after N frames (headless default 3600)\n"
             "  --screenshot FILE   write the last frame as PNG (or .bmp, .ppm)\n"
             "  --menu              start at / screenshot the level menu\n"
+            "  --end-screen        screenshot the end-of-game screen (with --headless)\n"
+            "  --unlock-all        every level may be played (winning one out of order unlocks\n"
+            "                      nothing); headless runs without --progress always may\n"
             "  --stats             print the frame-time split (simulation ms, drawing ms)\n"
             "  --progress FILE     progress file (default $XDG_DATA_HOME/taicro/progress.txt)\n"
             "  --threads N         OpenMP threads for simulation and drawing (0 = all cores)\n"
@@ -98,7 +107,7 @@ static void usage(FILE *f)
             "  --check             load every level and solution, report errors, exit\n"
             "  --quiet             print less\n"
             "keys: hold the left mouse button to dig; R restart, Space pause, Esc menu,\n"
-            "      N / P next / previous unlocked level, F12 screenshot\n");
+            "      N / P next / previous unlocked level, F3 debug numbers, F12 screenshot\n");
 }
 
 static int parse_args(int argc, char **argv, Options *o)
@@ -117,6 +126,8 @@ static int parse_args(int argc, char **argv, Options *o)
         else if (!strcmp(a, "--headless")) o->headless = 1;
         else if (!strcmp(a, "--stats")) o->stats = 1;
         else if (!strcmp(a, "--menu")) o->menu = 1;
+        else if (!strcmp(a, "--end-screen")) o->end_screen = 1;
+        else if (!strcmp(a, "--unlock-all")) o->unlock_all = 1;
         else if (!strcmp(a, "--check")) o->check = 1;
         else if (!strcmp(a, "--no-save")) o->no_save = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
@@ -249,6 +260,16 @@ static int load_levels(App *app, const char *dir, int verbose)
     return errors;
 }
 
+/* Levels 1..playable(app) may be played: the unlocked ones, or all of them
+ * with --unlock-all and in a headless run without --progress (a test of a
+ * level, which saves nothing). */
+static int playable(const App *app)
+{
+    if (app->opt.unlock_all || (app->opt.headless && !app->opt.progress))
+        return app->nlevels;
+    return app->prog.unlocked < app->nlevels ? app->prog.unlocked : app->nlevels;
+}
+
 static const Level *cur_level(const App *app)
 {
     return app->cur < 0 ? &app->custom : &app->levels[app->cur];
@@ -268,6 +289,7 @@ static int start_level(App *app, int index)
         return -1;
     }
     app->have_play = 1;
+    app->opened = 0;
     app->paused = 0;
     app->mouse_down = 0;
     render_reset(&app->rend);
@@ -295,15 +317,24 @@ static void fill_hud(const App *app, HudInfo *h, float fps)
     h->cursor_x = app->mx;
     h->cursor_y = app->my;
     h->digging = app->mouse_down;
-    h->has_next = app->cur >= 0 && app->cur + 1 < app->nlevels && app->cur + 1 < app->prog.unlocked;
+    h->has_next = app->cur >= 0 && app->cur + 1 < app->nlevels && app->cur + 1 < playable(app);
+    h->is_last = app->cur >= 0 && app->cur + 1 == app->nlevels;
     h->best = app->cur >= 0 ? app->prog.best[app->cur] : -1;
+    h->debug = app->debug;
+    h->mouse_x = app->wmx;
+    h->mouse_y = app->wmy;
 }
 
 static void note_result(App *app)
 {
     if (app->cur < 0 || app->play.state != PLAY_WON)
         return;
+    int before = app->prog.unlocked;
     progress_record_win(&app->prog, app->cur + 1, play_ducks(&app->play), app->nlevels);
+    if (app->prog.unlocked > before) {
+        app->sel = app->prog.unlocked - 1; /* the menu points at the newest level */
+        app->opened = 1;
+    }
     if (app->can_save && progress_save(&app->prog, app->prog_path) != 0)
         fprintf(stderr, "taicro: cannot save progress to %s\n", app->prog_path);
 }
@@ -341,8 +372,11 @@ static int save_shot(App *app, const char *path)
 static int run_headless(App *app)
 {
     const Options *o = &app->opt;
-    if (o->menu) {
-        render_menu(&app->rend, app->levels, app->nlevels, &app->prog, 0, -1);
+    if (o->menu || o->end_screen) {
+        if (o->end_screen)
+            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
+        else
+            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, playable(app), app->sel, -1, NULL);
         return o->screenshot ? (save_shot(app, o->screenshot) ? 2 : 0) : 0;
     }
     Script script = {0};
@@ -425,6 +459,8 @@ static int run_headless(App *app)
         printf("level %s '%s': %s at frame %d (%.1f s), pipe %d/%d, ducks %d/3, water left %d, %s\n",
                label, p->lvl->name, p->state == PLAY_WON ? "WON" : "NOT WON", p->frame, p->frame * FRAME_DT,
                p->collected, p->lvl->goal, ducks, p->water_left, p->reason[0] ? p->reason : why);
+    if (!o->quiet && p->stuck_frame >= 0)
+        printf("stuck prompt from frame %d (%.1f s)\n", p->stuck_frame, p->stuck_frame * FRAME_DT);
     if (o->stats) {
         print_stats(app, wall, "stats: ");
         printf("stats: process CPU time %.2f ms/frame (all threads; wall time %.2f ms/frame)\n",
@@ -479,11 +515,56 @@ static void release_brush(App *app)
 
 static void go_level(App *app, int index)
 {
-    if (index < 0 || index >= app->nlevels || index >= app->prog.unlocked)
+    if (index < 0 || index >= app->nlevels || index >= playable(app))
         return;
     release_brush(app);
-    if (start_level(app, index) == 0)
+    if (start_level(app, index) == 0) {
         app->in_menu = 0;
+        app->in_end = 0;
+    }
+}
+
+/* A level chosen in the menu: play it, or say why it is locked. */
+static void menu_choose(App *app, int index)
+{
+    if (index < 0 || index >= app->nlevels)
+        return;
+    app->sel = index;
+    if (index < playable(app)) {
+        go_level(app, index);
+        return;
+    }
+    int first = playable(app) + 1; /* the first locked level */
+    if (index + 1 == first)
+        snprintf(app->note, sizeof app->note, "Level %d is locked: win level %d to open it.", index + 1, index);
+    else
+        snprintf(app->note, sizeof app->note, "Level %d is locked: win levels %d to %d first.", index + 1,
+                 first - 1, index);
+    app->note_until = now_ms() + 3000;
+}
+
+static void to_menu(App *app)
+{
+    release_brush(app);
+    app->in_menu = 1;
+    app->in_end = 0;
+    app->note[0] = '\0';
+    /* the selection moves to a level the last win opened, else stays on the
+     * level just played */
+    if (app->cur >= 0 && !app->opened)
+        app->sel = app->cur;
+}
+
+/* The result panel's actions (its buttons and their keys). */
+static void result_action(App *app, ResultButton b)
+{
+    switch (b) {
+    case BTN_NEXT: go_level(app, app->cur + 1); break;
+    case BTN_RETRY: release_brush(app); start_level(app, app->cur); break;
+    case BTN_MENU: to_menu(app); break;
+    case BTN_FINISH: release_brush(app); app->in_end = 1; break;
+    default: break;
+    }
 }
 
 static void handle_key(App *app, SDL_Keycode k, int *quit)
@@ -499,16 +580,29 @@ static void handle_key(App *app, SDL_Keycode k, int *quit)
         case SDLK_DOWN: if (app->sel + cols < n) app->sel += cols; break;
         case SDLK_RETURN:
         case SDLK_KP_ENTER:
-        case SDLK_SPACE: go_level(app, app->sel); break;
+        case SDLK_SPACE: menu_choose(app, app->sel); break;
         default: break;
         }
         return;
     }
+    if (app->in_end) {
+        if (k == SDLK_ESCAPE || k == SDLK_RETURN || k == SDLK_KP_ENTER || k == SDLK_SPACE)
+            to_menu(app);
+        return;
+    }
+    int over = app->have_play && app->play.state != PLAY_RUNNING;
     switch (k) {
-    case SDLK_ESCAPE:
-        release_brush(app);
-        app->in_menu = 1;
-        app->sel = app->cur >= 0 ? app->cur : 0;
+    case SDLK_ESCAPE: to_menu(app); break;
+    case SDLK_F3: app->debug = !app->debug; break;
+    case SDLK_RETURN:
+    case SDLK_KP_ENTER:
+        /* the panel's first button */
+        if (over && app->play.state == PLAY_WON)
+            result_action(app, app->cur >= 0 && app->cur + 1 == app->nlevels ? BTN_FINISH
+                               : app->cur + 1 < playable(app)                 ? BTN_NEXT
+                                                                              : BTN_RETRY);
+        else if (over)
+            result_action(app, BTN_RETRY);
         break;
     case SDLK_r:
         release_brush(app);
@@ -520,7 +614,12 @@ static void handle_key(App *app, SDL_Keycode k, int *quit)
             release_brush(app);
         }
         break;
-    case SDLK_n: go_level(app, app->cur + 1); break;
+    case SDLK_n:
+        if (over && app->play.state == PLAY_WON && app->cur >= 0 && app->cur + 1 == app->nlevels)
+            result_action(app, BTN_FINISH);
+        else
+            go_level(app, app->cur + 1);
+        break;
     case SDLK_p: go_level(app, app->cur - 1); break;
     default: break;
     }
@@ -691,6 +790,8 @@ static int run_window(App *app)
             case SDL_MOUSEMOTION: {
                 float lx, ly;
                 to_level((float)ev.motion.x, (float)ev.motion.y, &lx, &ly);
+                app->wmx = ev.motion.x;
+                app->wmy = ev.motion.y;
                 if (app->in_menu) {
                     app->hover = render_menu_hit(app->nlevels, ev.motion.x, ev.motion.y);
                 } else if (!replaying) {
@@ -709,10 +810,14 @@ static int run_window(App *app)
                     break;
                 if (app->in_menu) {
                     int hit = render_menu_hit(app->nlevels, ev.button.x, ev.button.y);
-                    if (hit >= 0) {
-                        app->sel = hit;
-                        go_level(app, hit);
-                    }
+                    if (hit >= 0)
+                        menu_choose(app, hit);
+                } else if (app->in_end) {
+                    to_menu(app);
+                } else if (app->have_play && app->play.state != PLAY_RUNNING) {
+                    HudInfo h;
+                    fill_hud(app, &h, 0);
+                    result_action(app, render_result_hit(&app->play, &h, ev.button.x, ev.button.y));
                 } else if (!replaying && digging_allowed(app)) {
                     float lx, ly;
                     to_level((float)ev.button.x, (float)ev.button.y, &lx, &ly);
@@ -727,14 +832,20 @@ static int run_window(App *app)
                     release_brush(app);
                 break;
             case SDL_WINDOWEVENT:
-                if (ev.window.event == SDL_WINDOWEVENT_LEAVE)
+                if (ev.window.event == SDL_WINDOWEVENT_LEAVE) {
                     app->mouse_in = 0;
+                    app->wmx = app->wmy = -1;
+                }
                 break;
             default: break;
             }
         }
         double sim0 = 0;
-        if (!app->in_menu && app->have_play) {
+        if (app->in_end) {
+            double d0 = now_ms();
+            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
+            app->sum_draw += now_ms() - d0;
+        } else if (!app->in_menu && app->have_play) {
             Play *p = &app->play;
             if (!app->paused) {
                 if (replaying) {
@@ -772,7 +883,10 @@ static int run_window(App *app)
             app->sum_draw += now_ms() - d0;
         } else {
             double d0 = now_ms();
-            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, app->sel, app->hover);
+            if (app->note[0] && now_ms() > app->note_until)
+                app->note[0] = '\0';
+            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, playable(app), app->sel, app->hover,
+                        app->note);
             app->sum_draw += now_ms() - d0;
         }
         (void)sim0;
@@ -833,16 +947,21 @@ static int run_window(App *app)
 /* --check: every level loads, every level has a solution that parses. */
 static int run_check(App *app, const char *dir)
 {
-    int errors = load_levels(app, dir, 0);
+    int errors = load_levels(app, dir, 0), warnings = 0;
     for (int i = 0; i < app->nlevels; i++) {
         char sol[PATH_MAX_LEN + 16];
         snprintf(sol, sizeof sol, "%s", app->paths[i]);
         char *dot = strrchr(sol, '.');
         if (dot)
             strcpy(dot, ".solution");
-        Script s;
+        Script s = {0};
         char err[512];
-        if (script_load(sol, &s, err, sizeof err) != 0) {
+        FILE *sf = fopen(sol, "r");
+        if (!sf) {
+            /* a level being written may not have one yet */
+            fprintf(stderr, "%s: warning: no solution (make test-game needs one that wins)\n", sol);
+            warnings++;
+        } else if ((fclose(sf), script_load(sol, &s, err, sizeof err)) != 0) {
             fprintf(stderr, "%s\n", err);
             errors++;
         } else if (s.count == 0) {
@@ -856,7 +975,7 @@ static int run_check(App *app, const char *dir)
                    app->levels[i].count_sand * LEVEL_PARTICLES_PER_CHAR,
                    app->levels[i].count_poison * LEVEL_PARTICLES_PER_CHAR, app->levels[i].spout_count);
     }
-    printf("%d levels, %d errors\n", app->nlevels, errors);
+    printf("%d levels, %d errors, %d warnings\n", app->nlevels, errors, warnings);
     return errors ? 1 : 0;
 }
 
@@ -880,13 +999,39 @@ int main(int argc, char **argv)
     /* a headless run never touches the player's progress */
     app.can_save = !o->headless && !o->no_save && app.prog_path[0];
     /* headless runs read progress only from an explicit --progress file */
-    if ((!o->headless || o->progress) && app.prog_path[0])
-        progress_load(&app.prog, app.prog_path);
+    if ((!o->headless || o->progress) && app.prog_path[0]) {
+        char why[200];
+        int prc = progress_load(&app.prog, app.prog_path, why, sizeof why);
+        if (prc < 0) {
+            fprintf(stderr, "taicro: warning: cannot read the progress file %s (%s); progress will not be saved\n",
+                    app.prog_path, why);
+            app.can_save = 0;
+        } else if (prc > 0) {
+            char aside[PATH_MAX_LEN + 32];
+            if (!app.can_save)
+                fprintf(stderr, "taicro: warning: the progress file %s is damaged (%s); using what could be read\n",
+                        app.prog_path, why);
+            else if (progress_keep_aside(app.prog_path, aside, sizeof aside) == 0)
+                fprintf(stderr,
+                        "taicro: warning: the progress file %s is damaged (%s); kept it as %s and carried on with "
+                        "what could be read\n",
+                        app.prog_path, why, aside);
+            else {
+                fprintf(stderr,
+                        "taicro: warning: the progress file %s is damaged (%s) and cannot be moved aside; progress "
+                        "will not be saved, so that it is not overwritten\n",
+                        app.prog_path, why);
+                app.can_save = 0;
+            }
+        }
+    }
     if (app.prog.unlocked > app.nlevels && app.nlevels > 0)
         app.prog.unlocked = app.nlevels;
 
     app.cur = 0;
     app.in_menu = 1;
+    app.sel = playable(&app) > 0 ? playable(&app) - 1 : 0; /* the newest unlocked level */
+    app.wmx = app.wmy = -1;
     if (o->level) {
         char *end;
         long n = strtol(o->level, &end, 10);
@@ -902,9 +1047,11 @@ int main(int argc, char **argv)
             }
             app.cur = app.file_level[n - 1];
             n = app.cur + 1;
-            /* a level asked for on the command line is playable */
-            if (app.prog.unlocked < n)
-                app.prog.unlocked = (int)n;
+            if (n > playable(&app)) {
+                fprintf(stderr, "taicro: level %ld is locked: win level %d first (or pass --unlock-all)\n", n,
+                        playable(&app));
+                return 2;
+            }
         } else {
             char err[512];
             if (level_load(o->level, &app.custom, err, sizeof err) != 0) {
@@ -914,8 +1061,8 @@ int main(int argc, char **argv)
             app.cur = -1;
         }
         app.in_menu = o->menu;
-    } else if (o->headless && !o->menu) {
-        fprintf(stderr, "taicro: --headless needs --level N (or --menu)\n");
+    } else if (o->headless && !o->menu && !o->end_screen) {
+        fprintf(stderr, "taicro: --headless needs --level N (or --menu, --end-screen)\n");
         return 2;
     }
     if (app.nlevels == 0 && app.cur >= 0) {

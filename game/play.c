@@ -271,6 +271,7 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
         if (lvl->spouts[i].fluid == FLUID_WATER)
             p->water_left += lvl->spouts[i].total;
     mpm_world_get_stats(p->world, &p->stats);
+    p->stuck_frame = -1;
     refresh_fields(p); /* fields for the first frame's drawing */
     return 0;
 }
@@ -321,6 +322,9 @@ int play_dig(Play *p, float x0, float y0, float x1, float y1)
         }
         p->terrain_version++;
     }
+    if (changed + erased > 0)
+        p->quiet_frames = 0;
+    p->dug += changed + erased;
     return changed + erased;
 }
 
@@ -419,6 +423,8 @@ int play_step(Play *p)
     if (w > 0 || pz > 0 || mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_SAND) > 0)
         mpm_particles_erase_rect(p->world, ix0, iy0, ix1, iy1, MASK_WATER | MASK_POISON | MASK_SAND);
     if (p->state == PLAY_RUNNING) {
+        if (w > 0 || pz > 0)
+            p->quiet_frames = 0;
         if (w > 0)
             p->collected += w;
         if (pz > 0)
@@ -472,6 +478,21 @@ int play_step(Play *p)
         if (p->state != PLAY_RUNNING)
             p->end_frame = p->frame;
     }
+    /* stuck: the level runs on, but nothing reaches the pipe, no spout pours,
+     * nobody digs and the fluids have come to rest */
+    int pouring = 0;
+    for (int i = 0; i < L->spout_count; i++)
+        if (p->spout_emitted[i] < L->spouts[i].total)
+            pouring = 1;
+    double rms = p->stats.total_mass > 0 ? sqrt(2 * p->stats.kinetic_energy / p->stats.total_mass) : 0;
+    if (p->state != PLAY_RUNNING || pouring || rms >= PLAY_STILL_SPEED)
+        p->quiet_frames = 0;
+    else
+        p->quiet_frames++;
+    p->stuck = p->state == PLAY_RUNNING && p->quiet_frames >= PLAY_STUCK_FRAMES &&
+               (p->dug > 0 || p->frame >= PLAY_STUCK_IDLE);
+    if (p->stuck && p->stuck_frame < 0)
+        p->stuck_frame = p->frame;
     double t3 = now_ms();
     p->step_ms = t2 - t1;
     p->logic_ms = (t1 - t0) + (t3 - t2);

@@ -46,6 +46,9 @@ enum { MAT_WATER = 0, MAT_SAND = 1, MAT_POISON = 2 };
 enum { TAG_ROCK = 1, TAG_DIRT = 2, TAG_PIPE = 3 };
 
 #define DUCK_RADIUS 1.6f /* level cells */
+#define PLAY_STUCK_FRAMES 150               /* 2.5 s of nothing happening */
+#define PLAY_STUCK_IDLE 1800                /* 30 s: a player who has not dug yet is thinking */
+#define PLAY_STILL_SPEED (3.0f * SIM_DX)    /* m/s: RMS particle speed of settled water */
 
 typedef enum { PLAY_RUNNING = 0, PLAY_WON = 1, PLAY_LOST = 2 } PlayState;
 typedef enum { DUCK_WAITING = 0, DUCK_COLLECTED = 1, DUCK_POISONED = 2 } DuckState;
@@ -65,6 +68,12 @@ typedef struct Play {
     int spout_emitted[LEVEL_MAX_SPOUTS];
     float spout_accum[LEVEL_MAX_SPOUTS];
     int water_left;          /* water particles in the world + still to come from spouts */
+    int quiet_frames;        /* frames since water last entered the pipe, a spout poured, the
+                              * player dug or the fluids moved faster than PLAY_STILL_SPEED */
+    int stuck;               /* running, quiet for PLAY_STUCK_FRAMES, and the player has dug (or
+                              * PLAY_STUCK_IDLE frames have passed): "stuck? R to retry" */
+    long dug;                /* dirt cells cleared and sand particles erased so far */
+    int stuck_frame;         /* first frame stuck was set, -1 if never */
     uint32_t rng;
 
     /* fields for game logic and drawing, refreshed every step */

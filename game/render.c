@@ -533,54 +533,176 @@ static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
     /* ducks */
     for (int d = 0; d < LEVEL_DUCKS; d++)
         canvas_duck(c, 700 + d * 36, 3, 2, p->duck[d] == DUCK_COLLECTED ? 1 : p->duck[d] == DUCK_POISONED ? 2 : 0);
-    if (h->fps > 0) {
-        snprintf(buf, sizeof buf, "%3.0f fps", h->fps);
-        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 4, 1, RGB(180, 200, 180), buf);
+    if (h->sound_note > 0) {
+        if (h->muted)
+            snprintf(buf, sizeof buf, "sound off (M)");
+        else
+            snprintf(buf, sizeof buf, "volume %d/10 (- +)", h->volume);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 14, 1, RGB(255, 236, 180), buf);
     }
-    snprintf(buf, sizeof buf, "water %d", p->water_left);
-    canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 22, 1, RGB(150, 200, 255), buf);
+    if (h->debug) {
+        /* F3: the numbers behind the picture */
+        snprintf(buf, sizeof buf, "%3.0f fps  %d substeps", h->fps, p->substeps);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 6, 1, RGB(180, 230, 180), buf);
+        snprintf(buf, sizeof buf, "particles %d  water %d", p->stats.particle_count, p->water_left);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 18, 1, RGB(150, 200, 255), buf);
+        snprintf(buf, sizeof buf, "pipe %d/%d  frame %d", p->collected, p->lvl->goal, p->frame);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 30, 1, RGB(220, 220, 230), buf);
+    }
 }
 
-/* Word-wrap s into at most maxl lines of at most width characters. */
-static int wrap_lines(const char *s, int width, char lines[][128], int maxl)
+/* ---- the result panel ------------------------------------------------------------------- */
+
+#define PANEL_W 460
+#define PANEL_H 250
+#define BTN_W 128
+#define BTN_H 34
+#define BTN_GAP 16
+
+static int panel_up(const Play *p) { return p->state != PLAY_RUNNING && p->frame - p->end_frame >= 40; }
+
+/* The buttons of the panel for this result: ids and rectangles (x, y, w, h). */
+static int result_buttons(const Play *p, const HudInfo *h, ResultButton ids[3], int rect[3][4])
 {
     int n = 0;
-    while (*s && n < maxl) {
-        int len = (int)strlen(s);
-        int take = len;
-        if (take > width) {
-            take = width;
-            while (take > 0 && s[take] != ' ')
-                take--;
-            if (take == 0)
-                take = width;
-        }
-        if (take > 127)
-            take = 127;
-        memcpy(lines[n], s, (size_t)take);
-        lines[n][take] = '\0';
-        n++;
-        s += take;
-        while (*s == ' ')
-            s++;
+    if (p->state == PLAY_WON) {
+        if (h->is_last)
+            ids[n++] = BTN_FINISH;
+        else if (h->has_next)
+            ids[n++] = BTN_NEXT;
+        ids[n++] = BTN_RETRY;
+    } else {
+        ids[n++] = BTN_RETRY;
+    }
+    ids[n++] = BTN_MENU;
+    int total = n * BTN_W + (n - 1) * BTN_GAP;
+    int x0 = (WIN_W - total) / 2, y = HUD_H + (FIELD_H - PANEL_H) / 2 + 192;
+    for (int i = 0; i < n; i++) {
+        rect[i][0] = x0 + i * (BTN_W + BTN_GAP);
+        rect[i][1] = y;
+        rect[i][2] = BTN_W;
+        rect[i][3] = BTN_H;
     }
     return n;
+}
+
+ResultButton render_result_hit(const Play *p, const HudInfo *h, int x, int y)
+{
+    if (!panel_up(p))
+        return BTN_NONE;
+    ResultButton ids[3];
+    int rect[3][4];
+    int n = result_buttons(p, h, ids, rect);
+    for (int i = 0; i < n; i++)
+        if (x >= rect[i][0] && x < rect[i][0] + rect[i][2] && y >= rect[i][1] && y < rect[i][1] + rect[i][3])
+            return ids[i];
+    return BTN_NONE;
+}
+
+static const char *button_label(ResultButton b, int won)
+{
+    switch (b) {
+    case BTN_NEXT: return "Next  N";
+    case BTN_FINISH: return "Finish  N";
+    case BTN_RETRY: return won ? "Replay  R" : "Retry  R";
+    case BTN_MENU: return "Menu  Esc";
+    default: return "";
+    }
+}
+
+static void draw_result_panel(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    int won = p->state == PLAY_WON;
+    int x = (WIN_W - PANEL_W) / 2, y = HUD_H + (FIELD_H - PANEL_H) / 2;
+    canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 90);
+    canvas_panel(c, x, y, PANEL_W, PANEL_H, won ? RGB(24, 40, 70) : RGB(60, 24, 30), 236,
+                 won ? RGB(120, 200, 255) : RGB(255, 120, 120));
+    canvas_text_centered(c, WIN_W / 2, y + 18, 4, won ? RGB(160, 230, 255) : RGB(255, 170, 160),
+                         won ? (h->is_last ? "ALL CLEAR!" : "LEVEL CLEAR!") : "TRY AGAIN");
+    canvas_text_centered(c, WIN_W / 2, y + 62, 2, RGB(240, 230, 220), p->reason);
+    int ducks = play_ducks(p);
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        canvas_duck(c, WIN_W / 2 - 120 + d * 84, y + 90, 4, d < ducks ? 1 : 0);
+    char buf[64];
+    snprintf(buf, sizeof buf, "%d of 3 ducks", ducks);
+    canvas_text_centered(c, WIN_W / 2, y + 150, 2, RGB(255, 230, 130), buf);
+    ResultButton ids[3];
+    int rect[3][4];
+    int n = result_buttons(p, h, ids, rect);
+    ResultButton hover = render_result_hit(p, h, h->mouse_x, h->mouse_y);
+    for (int i = 0; i < n; i++) {
+        int hi = ids[i] == hover;
+        int first = i == 0;
+        uint32_t fill = hi ? RGB(90, 150, 220) : first ? RGB(50, 96, 160) : RGB(44, 44, 62);
+        canvas_panel(c, rect[i][0], rect[i][1], rect[i][2], rect[i][3], fill, 256,
+                     hi ? RGB(255, 240, 170) : RGB(160, 180, 220));
+        canvas_text_centered(c, rect[i][0] + rect[i][2] / 2, rect[i][1] + 10, 2, RGB(255, 255, 255),
+                             button_label(ids[i], won));
+    }
+}
+
+/* ---- overlays ---------------------------------------------------------------------------- */
+
+static void draw_hint(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    const Level *L = p->lvl;
+    if (r->hint_for != L) {
+        r->hint_for = L;
+        r->hint_alpha = 256;
+        r->stuck_x = r->stuck_y = 0;
+        if (level_hint_place(L, &r->hint_place) != 0)
+            r->hint_place.lines = 0;
+    }
+    const HintPlace *hp = &r->hint_place;
+    if (!L->hint[0] || hp->lines == 0 || p->frame >= 360 || p->state != PLAY_RUNNING || p->stuck)
+        return;
+    int x = hp->x * HINT_CELL_PX, y = HUD_H + hp->y * HINT_CELL_PX;
+    int w = hp->w * HINT_CELL_PX, hh = hp->h * HINT_CELL_PX;
+    /* fade out while the brush is over the panel or close to it */
+    int near = 0;
+    if (h->cursor) {
+        float cx = h->cursor_x * CELLS_PER_CHAR * PX_PER_CELL, cy = h->cursor_y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;
+        float pad = L->brush * CELLS_PER_CHAR * PX_PER_CELL + 30;
+        near = cx > x - pad && cx < x + w + pad && cy > y - pad && cy < y + hh + pad;
+    }
+    r->hint_alpha += near ? -32 : 16;
+    if (r->hint_alpha < 0) r->hint_alpha = 0;
+    if (r->hint_alpha > 256) r->hint_alpha = 256;
+    int a = p->frame < 300 ? 200 : 200 - (p->frame - 300) * 3;
+    a = a * r->hint_alpha / 256;
+    if (a <= 8)
+        return;
+    char lines[HINT_MAX_LINES][128];
+    int n = level_wrap_text(L->hint, hp->wrap, lines, HINT_MAX_LINES);
+    canvas_panel(c, x, y, w, hh, RGB(20, 16, 28), a, RGB(200, 170, 110));
+    if (a < 60)
+        return; /* nearly gone: the panel only */
+    uint32_t tc = color_mix(RGB(120, 110, 100), RGB(255, 244, 214), a * 256 / 200 > 256 ? 256 : a * 256 / 200);
+    for (int k = 0; k < n; k++)
+        canvas_text_centered(c, x + w / 2, y + 8 + k * HINT_LINE_PX, 2, tc, lines[k]);
 }
 
 static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
 {
     Canvas *c = &r->c;
-    const Level *L = p->lvl;
-    if (L->hint[0] && p->frame < 360 && p->state == PLAY_RUNNING) {
-        int a = p->frame < 300 ? 200 : 200 - (p->frame - 300) * 3;
-        char lines[4][128];
-        int n = wrap_lines(L->hint, 64, lines, 4), w = 0;
-        for (int k = 0; k < n; k++)
-            if (canvas_text_width(lines[k], 2) > w)
-                w = canvas_text_width(lines[k], 2);
-        canvas_panel(c, (WIN_W - w) / 2 - 16, HUD_H + 10, w + 32, 14 + n * 20, RGB(20, 16, 28), a, RGB(200, 170, 110));
-        for (int k = 0; k < n; k++)
-            canvas_text_centered(c, WIN_W / 2, HUD_H + 18 + k * 20, 2, RGB(255, 244, 214), lines[k]);
+    draw_hint(r, p, h);
+    if (p->stuck && !h->paused) {
+        /* nothing moves and nothing reaches the pipe: nudge the player */
+        int pulse = 200 + (int)(40 * sinf(r->anim * 0.1f));
+        const char *msg = "Stuck?  Press R to retry";
+        int w = canvas_text_width(msg, 2) + 36, hh = 38;
+        int wc = (w + HINT_CELL_PX - 1) / HINT_CELL_PX, hc = (hh + HINT_CELL_PX - 1) / HINT_CELL_PX;
+        if (r->hint_for != p->lvl || (r->stuck_x == 0 && r->stuck_y == 0)) {
+            if (level_free_spot(p->lvl, wc, hc, &r->stuck_x, &r->stuck_y) < 0) {
+                r->stuck_x = (LEVEL_W - wc) / 2;
+                r->stuck_y = 1;
+            }
+        }
+        int x = r->stuck_x * HINT_CELL_PX + (wc * HINT_CELL_PX - w) / 2, y = HUD_H + r->stuck_y * HINT_CELL_PX;
+        canvas_panel(c, x, y, w, hh, RGB(60, 30, 24), pulse, RGB(255, 190, 120));
+        canvas_text_centered(c, x + w / 2, y + 12, 2, RGB(255, 236, 200), msg);
     }
     if (h->paused && p->state == PLAY_RUNNING) {
         canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 110);
@@ -588,25 +710,8 @@ static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
         canvas_text_centered(c, WIN_W / 2, 300, 2, RGB(220, 220, 230), "Space: resume   R: restart   Esc: menu");
     }
     /* the result panel comes up a moment after the end, so the player sees it happen */
-    if (p->state != PLAY_RUNNING && p->frame - p->end_frame >= 40) {
-        int won = p->state == PLAY_WON;
-        int pw = 460, ph = 250, x = (WIN_W - pw) / 2, y = HUD_H + (FIELD_H - ph) / 2;
-        canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 90);
-        canvas_panel(c, x, y, pw, ph, won ? RGB(24, 40, 70) : RGB(60, 24, 30), 236,
-                     won ? RGB(120, 200, 255) : RGB(255, 120, 120));
-        canvas_text_centered(c, WIN_W / 2, y + 18, 4, won ? RGB(160, 230, 255) : RGB(255, 170, 160),
-                             won ? "LEVEL CLEAR!" : "TRY AGAIN");
-        canvas_text_centered(c, WIN_W / 2, y + 62, 2, RGB(240, 230, 220), p->reason);
-        int ducks = play_ducks(p);
-        for (int d = 0; d < LEVEL_DUCKS; d++)
-            canvas_duck(c, WIN_W / 2 - 120 + d * 84, y + 92, 4, d < ducks ? 1 : 0);
-        char buf[64];
-        snprintf(buf, sizeof buf, "%d of 3 ducks", ducks);
-        canvas_text_centered(c, WIN_W / 2, y + 152, 2, RGB(255, 230, 130), buf);
-        const char *keys = won ? (h->has_next ? "N: next level   R: replay   Esc: menu" : "R: replay   Esc: menu")
-                               : "R: retry   Esc: menu";
-        canvas_text_centered(c, WIN_W / 2, y + 200, 2, RGB(220, 220, 230), keys);
-    }
+    if (panel_up(p))
+        draw_result_panel(r, p, h);
 }
 
 void render_game(Renderer *r, Play *p, const HudInfo *h)
@@ -713,7 +818,8 @@ static void make_thumb(Renderer *r, int i, const Level *L, int tw, int th)
         }
 }
 
-void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int sel, int hover)
+void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int unlocked, int sel,
+                 int hover, const char *note)
 {
     Canvas *c = &r->c;
     r->anim++;
@@ -743,7 +849,7 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
 
     for (int i = 0; i < count; i++) {
         int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
-        int locked = i + 1 > prog->unlocked;
+        int locked = i + 1 > unlocked;
         uint32_t border = i == sel ? RGB(255, 220, 90) : i == hover ? RGB(200, 220, 255) : RGB(20, 14, 22);
         canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + 32, border);
         canvas_fill(c, tx, ty, m.tw, m.th + 26, RGB(34, 26, 40));
@@ -766,7 +872,59 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
         for (int d = 0; d < LEVEL_DUCKS; d++)
             canvas_duck(c, tx + m.tw - 52 + d * 17, ty + m.th + 7, 1, best > d ? 1 : 0);
     }
+    if (note && note[0]) {
+        /* in place of the footer */
+        int w = canvas_text_width(note, 2) + 36;
+        canvas_panel(c, (WIN_W - w) / 2, WIN_H - 62, w, 36, RGB(60, 30, 24), 236, RGB(255, 190, 120));
+        canvas_text_centered(c, WIN_W / 2, WIN_H - 51, 2, RGB(255, 236, 200), note);
+        return;
+    }
     canvas_text_centered(c, WIN_W / 2, WIN_H - 46, 1, RGB(230, 220, 210),
-                         "Click a level (or arrows + Enter).  In a level: hold the left mouse button to dig,  "
-                         "R restart,  Space pause,  N/P next/previous,  Esc menu.");
+                         "Click a level (or arrows + Enter).  In a level: hold the left button to dig,  R restart,  "
+                         "Space pause,  N/P next/previous,  M mute,  -/+ volume,  Esc menu.");
+}
+
+void render_end(Renderer *r, const Level *levels, int count, const Progress *prog)
+{
+    Canvas *c = &r->c;
+    r->anim++;
+    if (count > MENU_MAX)
+        count = MENU_MAX;
+    for (int y = 0; y < WIN_H; y++) {
+        int ty = y < FIELD_H ? y : FIELD_H - 1;
+        for (int x = 0; x < WIN_W; x++)
+            c->px[(size_t)y * WIN_W + x] = color_scale(r->tex_bg[(size_t)ty * FIELD_W + x], 170);
+    }
+    /* the croc in its full bath, with bubbles */
+    int bx = WIN_W / 2 - 120, by = 130;
+    draw_croc(c, bx, by + (int)(3 * sinf(r->anim * 0.08f)), 10);
+    for (int k = 0; k < 14; k++) {
+        float t = (float)((r->anim + k * 37) % 120) / 120.0f;
+        float x = bx + 10 + (float)((k * 53) % 220), y = by + 70 - t * 80;
+        canvas_ring(c, x, y, 3 + (k % 3), 1.5f, RGB(220, 240, 255), (int)(220 * (1 - t)));
+    }
+    int ducks = 0, all = 0;
+    for (int i = 0; i < count; i++) {
+        all += LEVEL_DUCKS;
+        ducks += prog->best[i] > 0 ? prog->best[i] : 0;
+    }
+    canvas_text_shadow(c, WIN_W / 2 - canvas_text_width("ALL LEVELS CLEAR!", 5) / 2, 30, 5, RGB(120, 220, 255),
+                       "ALL LEVELS CLEAR!");
+    canvas_text_centered(c, WIN_W / 2, 92, 2, RGB(255, 236, 200), "The croc's bath is full. Thank you for digging!");
+    char buf[96];
+    snprintf(buf, sizeof buf, "Ducks: %d of %d", ducks, all);
+    canvas_text_centered(c, WIN_W / 2, 276, 3, RGB(255, 230, 130), buf);
+    /* every level's best */
+    int cols = count <= 12 ? 4 : 6, cw = 220;
+    int x0 = (WIN_W - cols * cw) / 2;
+    for (int i = 0; i < count; i++) {
+        int x = x0 + (i % cols) * cw, y = 320 + (i / cols) * 30;
+        snprintf(buf, sizeof buf, "%2d %.14s", i + 1, levels[i].name);
+        canvas_text_shadow(c, x, y + 4, 1, RGB(230, 220, 210), buf);
+        for (int d = 0; d < LEVEL_DUCKS; d++)
+            canvas_duck(c, x + 150 + d * 18, y, 1, prog->best[i] > d ? 1 : 0);
+    }
+    const char *more = ducks < all ? "Missed a duck? Every level stays open for another go." : "Every duck found!";
+    canvas_text_centered(c, WIN_W / 2, WIN_H - 74, 2, RGB(220, 220, 230), more);
+    canvas_text_centered(c, WIN_W / 2, WIN_H - 46, 2, RGB(255, 255, 255), "Click or press Enter for the menu");
 }

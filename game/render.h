@@ -20,15 +20,23 @@
 #define WIN_H (FIELD_H + HUD_H)        /* 576 */
 #define MENU_MAX 32
 
+/* The result panel's buttons. */
+typedef enum { BTN_NONE = 0, BTN_NEXT, BTN_RETRY, BTN_MENU, BTN_FINISH } ResultButton;
+
 typedef struct HudInfo {
     int level_number, level_count; /* 1-based number of this level, levels in all */
-    float fps;                     /* 0 hides the counter */
+    int debug;                     /* show fps, particles and substeps (F3) */
+    float fps;
     int paused;
     int cursor;                    /* draw the brush at (cursor_x, cursor_y), level cells */
     float cursor_x, cursor_y;
     int digging;                   /* the brush is pressed */
     int has_next;                  /* a next level is unlocked (result screen) */
+    int is_last;                   /* this is the last level: a win offers the end screen */
     int best;                      /* best ducks so far, -1 if never won */
+    int mouse_x, mouse_y;          /* window pixels, for the buttons' hover (-1: none) */
+    int muted, volume;             /* sound settings, shown for a moment after a change */
+    int sound_note;                /* frames left to show them (0: hidden) */
 } HudInfo;
 
 typedef struct Renderer {
@@ -43,6 +51,10 @@ typedef struct Renderer {
     int anim;                      /* frame counter for small animations */
     uint32_t *thumbs[MENU_MAX];    /* menu thumbnails */
     int thumb_w, thumb_h;
+    const Level *hint_for;         /* the level hint_place belongs to */
+    HintPlace hint_place;
+    int stuck_x, stuck_y;          /* map cell of the "stuck?" prompt's top-left corner */
+    int hint_alpha;                /* 0..256: the hint fades while the cursor is near it */
 } Renderer;
 
 int render_init(Renderer *r);
@@ -53,9 +65,18 @@ void render_reset(Renderer *r);
 /* Draw a frame of play. p must have fresh fields (play_step or play_init did that). */
 void render_game(Renderer *r, Play *p, const HudInfo *hud);
 
+/* The result panel's button under window pixel (x, y), BTN_NONE if none (or the
+ * panel is not up). */
+ResultButton render_result_hit(const Play *p, const HudInfo *h, int x, int y);
+
 /* Draw the level-select menu. sel = keyboard selection, hover = level under the
- * mouse (-1 none). */
-void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int sel, int hover);
+ * mouse (-1 none); unlocked = levels that may be played; note = a message shown
+ * above the footer (NULL or "" for none). */
+void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int unlocked, int sel,
+                 int hover, const char *note);
+
+/* Draw the end-of-game screen: every level won, with the ducks of each. */
+void render_end(Renderer *r, const Level *levels, int count, const Progress *prog);
 
 /* Menu layout: the level tile under window pixel (x, y), or -1. */
 int render_menu_hit(int count, int x, int y);

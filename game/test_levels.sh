@@ -53,7 +53,18 @@ done
     if [ $rc -eq 0 ] && [ "$(grep -c up "$OUT/rec01.script")" -ge 1 ]; then st=ok; else st=FAIL; fi
     echo "$st 01 replay of the window's recording (exit $rc, must be 0): $(tail -n 1 "$OUT/rec.log")" >> "$OUT/zz-input.none"
 ) &
+# The "stuck? R to retry" prompt: after a dig that leads nowhere and the water
+# at rest it must come up; with the solution being dug it must not before the win.
+(
+    printf '10 88 6\n12 88 6\n12 up\n' > "$OUT/deadend.script"
+    OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level 1 --replay "$OUT/deadend.script" --frames 400 \
+        > "$OUT/stuck.log" 2>&1
+    if grep -q '^stuck prompt from frame' "$OUT/stuck.log"; then st=ok; else st=FAIL; fi
+    echo "$st 01 stuck prompt after a dead-end dig: $(grep '^stuck' "$OUT/stuck.log" || echo none)" > "$OUT/zz-stuck.none"
+) &
 wait
+if grep -q '^stuck prompt' "$OUT/01.solution.log"; then st=FAIL; else st=ok; fi
+echo "$st 01 no stuck prompt while the solution wins" >> "$OUT/zz-stuck.none"
 if [ "$n" -lt 12 ]; then
     echo "FAIL: only $n levels in $DIR (at least 12 expected)"
     exit 1

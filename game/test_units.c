@@ -313,6 +313,71 @@ static void test_level_fuzz(void)
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 
+/* Distance from (px, py) to the rectangle [x, x + w] x [y, y + h]. */
+static float rect_dist(float px, float py, int x, int y, int w, int h)
+{
+    float dx = px < x ? x - px : px > x + w ? px - (x + w) : 0;
+    float dy = py < y ? y - py : py > y + h ? py - (y + h) : 0;
+    return sqrtf(dx * dx + dy * dy);
+}
+
+/* The hint's panel, placed as the renderer places it, covers no fluid, sand,
+ * spout, duck or inlet of the level. */
+static void check_hint_spot(const char *path, const Level *L)
+{
+    HintPlace h;
+    CHECK(level_hint_place(L, &h) == 0, "%s: no place for the hint", path);
+    CHECK(h.busy == 0, "%s: the best hint spot (%d, %d) %dx%d covers %d busy cells", path, h.x, h.y, h.w, h.h,
+          h.busy);
+    if (h.busy < 0)
+        return;
+    int x = h.x, y = h.y, W = h.w, H = h.h;
+    CHECK(x >= 1 && y >= 1 && x + W <= LEVEL_W - 1 && y + H <= LEVEL_H - 1, "%s: hint off the map", path);
+    int bad = 0;
+    for (int r = y; r < y + H; r++)
+        for (int c = x; c < x + W; c++) {
+            char ch = L->map[r][c];
+            if (ch == MAP_WATER || ch == MAP_POISON || ch == MAP_SAND)
+                bad++;
+        }
+    CHECK(bad == 0, "%s: the hint at (%d, %d) covers %d fluid or sand cells", path, x, y, bad);
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        CHECK(rect_dist(L->duck_x[d], L->duck_y[d], x, y, W, H) >= 2.0f, "%s: the hint covers duck %d", path, d + 1);
+    for (int k = 0; k < L->spout_count; k++)
+        CHECK(rect_dist(L->spouts[k].x, L->spouts[k].y, x, y, W, H) >= 3.0f, "%s: the hint covers spout %d", path,
+              k + 1);
+    CHECK(x + W <= L->inlet_x || L->inlet_x + L->inlet_w <= x || y + H <= L->inlet_y || L->inlet_y + L->inlet_h <= y,
+          "%s: the hint covers the inlet", path);
+    /* every word of the hint is shown */
+    char lines[HINT_MAX_LINES][128];
+    int n = level_wrap_text(L->hint, h.wrap, lines, HINT_MAX_LINES), chars = 0, want = 0;
+    for (int i = 0; i < n; i++)
+        for (const char *c = lines[i]; *c; c++)
+            chars += *c != ' ';
+    for (const char *c = L->hint; *c; c++)
+        want += *c != ' ';
+    CHECK(n == h.lines && chars == want, "%s: the wrapped hint shows %d of %d characters", path, chars, want);
+}
+
+static void test_free_spot(void)
+{
+    char *t = make_level(NULL, -1, 0, 0, LEVEL_H);
+    Level L;
+    char err[512];
+    CHECK(parse(t, &L, err, sizeof err) == 0, "%s", err);
+    free(t);
+    int x, y;
+    CHECK(level_free_spot(&L, LEVEL_W, 4, &x, &y) == -1, "a note wider than the map does not fit");
+    /* the test level's water is rows 5-10, columns 5-20: a note there must move */
+    int busy = level_free_spot(&L, 20, 6, &x, &y);
+    CHECK(busy == 0 && (x > 21 || y > 11 || x + 20 < 4 || y + 6 < 4), "20x6 note at (%d, %d), busy %d", x, y, busy);
+    /* a map full of water leaves no free spot: the best one is still inside */
+    memset(L.map, MAP_WATER, sizeof L.map);
+    busy = level_free_spot(&L, 20, 6, &x, &y);
+    CHECK(busy == 20 * 6 && x >= 1 && y >= 1 && x + 20 <= LEVEL_W - 1 && y + 6 <= LEVEL_H - 1,
+          "all water: busy %d at (%d, %d)", busy, x, y);
+}
+
 static void test_shipped_levels(const char *dir)
 {
     DIR *d = opendir(dir);
@@ -339,6 +404,7 @@ static void test_shipped_levels(const char *dir)
         CHECK(rc == 0, "%s", err);
         if (rc == 0) {
             CHECK(L.hint[0] != '\0', "%s has no hint", path);
+            check_hint_spot(path, &L);
             int parts = (L.count_water + L.count_sand + L.count_poison) * LEVEL_PARTICLES_PER_CHAR;
             if (parts > particles_max)
                 particles_max = parts;
@@ -463,27 +529,101 @@ static void test_recorder(const char *tmpdir)
 
 /* ---- progress ------------------------------------------------------------------------------ */
 
+static void write_file(const char *path, const char *text, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    CHECK(f != NULL, "cannot write %s", path);
+    if (!f)
+        return;
+    fwrite(text, 1, len, f);
+    fclose(f);
+}
+
+static int file_exists(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (f)
+        fclose(f);
+    return f != NULL;
+}
+
 static void test_progress(const char *tmpdir)
 {
-    char path[512], buf[600];
+    char path[512], buf[600], why[200];
     snprintf(path, sizeof path, "%s/a/b/progress.txt", tmpdir);
     Progress p, q;
-    CHECK(progress_load(&p, path) == 0 && p.unlocked == 1 && p.best[0] == -1, "missing file gives defaults");
+    CHECK(progress_load(&p, path, why, sizeof why) == 0 && p.unlocked == 1 && p.best[0] == -1 &&
+              p.volume == PROGRESS_VOLUME_DEFAULT && p.muted == 0,
+          "missing file gives defaults");
     progress_record_win(&p, 1, 2, 12);
     CHECK(p.unlocked == 2 && p.best[0] == 2, "win unlocks the next level");
     progress_record_win(&p, 1, 1, 12);
     CHECK(p.best[0] == 2, "a worse result keeps the best");
-    progress_record_win(&p, 2, 3, 12);
+    progress_record_win(&p, 8, 3, 12);
+    CHECK(p.unlocked == 2 && p.best[7] == 3, "a locked level won out of order unlocks nothing (unlocked %d)",
+          p.unlocked);
+    p.best[7] = -1;
+    for (int l = 2; l <= 11; l++)
+        progress_record_win(&p, l, 3, 12);
     progress_record_win(&p, 12, 3, 12);
     CHECK(p.unlocked == 12, "the last level unlocks nothing beyond (%d)", p.unlocked);
+    p.volume = 4;
+    p.muted = 1;
     CHECK(progress_save(&p, path) == 0, "save to %s (creates directories)", path);
-    CHECK(progress_load(&q, path) == 0 && q.unlocked == 12 && q.best[0] == 2 && q.best[1] == 3 && q.best[11] == 3 &&
-              q.best[5] == -1,
-          "round trip");
-    FILE *f = fopen(path, "w");
-    fputs("garbage\nunlocked 999\nbest 3 7\nbest 4 1\n", f);
-    fclose(f);
-    CHECK(progress_load(&q, path) == 0 && q.unlocked == 1 && q.best[2] == -1 && q.best[3] == 1, "bad lines ignored");
+    CHECK(progress_load(&q, path, why, sizeof why) == 0 && q.unlocked == 12 && q.best[0] == 2 && q.best[1] == 3 &&
+              q.best[11] == 3 && q.best[12] == -1 && q.volume == 4 && q.muted == 1,
+          "round trip (%s)", why);
+
+    /* damaged files: the readable lines are kept, the first problem is named */
+    static const struct {
+        const char *text;
+        size_t len; /* 0: strlen */
+        int line;   /* of the first problem */
+        const char *has;
+    } bad[] = {
+        {"garbage\nunlocked 999\nbest 3 7\nbest 4 1\n", 0, 1, "not a progress line"},
+        {"unlocked 3\nbest 2 9\n", 0, 2, "out of range"},
+        {"unlocked 3 and more\n", 0, 1, "not a progress line"},
+        {"unlocked 0\n", 0, 1, "out of range"},
+        {"unlocked 3\nvolume 11\n", 0, 2, "volume out of range"},
+        {"unlocked 3\nmuted 2\n", 0, 2, "muted"},
+        {"", 0, 1, "no 'unlocked' line"},
+        {"# only a comment\nbest 1 2\n", 0, 3, "no 'unlocked' line"},
+        {"unlocked 2\nbe\0st 1 2\nbest 1 3\n", 25, 2, "NUL byte"},
+        {"\x89PNG\r\n\x1a\n", 0, 1, "not a progress line"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        write_file(path, bad[i].text, bad[i].len ? bad[i].len : strlen(bad[i].text));
+        int rc = progress_load(&q, path, why, sizeof why);
+        char want[32];
+        snprintf(want, sizeof want, "line %d: ", bad[i].line);
+        CHECK(rc == 1 && strncmp(why, want, strlen(want)) == 0 && strstr(why, bad[i].has),
+              "damaged progress %zu: rc %d, '%s' (want '%s%s')", i, rc, why, want, bad[i].has);
+    }
+    write_file(path, "garbage\nunlocked 999\nbest 3 7\nbest 4 1\n", 39);
+    CHECK(progress_load(&q, path, why, sizeof why) == 1 && q.unlocked == 1 && q.best[2] == -1 && q.best[3] == 1,
+          "the good lines of a damaged file are kept");
+    write_file(path, "unlocked 2\nbe\0st 1 2\nbest 1 3\n", 30);
+    CHECK(progress_load(&q, path, why, sizeof why) == 1 && q.unlocked == 2 && q.best[0] == 3,
+          "a NUL byte spoils only its line (best[0] %d)", q.best[0]);
+    write_file(path, "# TaiCro\n\n  unlocked 5  \r\nbest 2 1\nvolume 0\nmuted 0\n", 52);
+    CHECK(progress_load(&q, path, why, sizeof why) == 0 && q.unlocked == 5 && q.best[1] == 1 && q.volume == 0,
+          "comments, blank lines, padding and CRLF are fine (%s)", why);
+
+    /* keeping a damaged file aside */
+    char aside[600], aside2[600];
+    write_file(path, "garbage\n", 8);
+    CHECK(progress_keep_aside(path, aside, sizeof aside) == 0 && !file_exists(path) && file_exists(aside) &&
+              strstr(aside, "progress.txt.damaged") != NULL,
+          "kept aside as '%s'", aside);
+    write_file(path, "more garbage\n", 13);
+    CHECK(progress_keep_aside(path, aside2, sizeof aside2) == 0 && strcmp(aside, aside2) != 0 &&
+              file_exists(aside) && file_exists(aside2) && !file_exists(path),
+          "a second damaged file does not replace the first ('%s', '%s')", aside, aside2);
+    CHECK(progress_load(&q, path, why, sizeof why) == 0 && q.unlocked == 1, "after keeping it aside: a fresh start");
+    snprintf(buf, sizeof buf, "%s/a", tmpdir);
+    CHECK(progress_load(&q, buf, why, sizeof why) == -1 && why[0], "a directory is unreadable: rc -1, '%s'", why);
+
     setenv("XDG_DATA_HOME", "/x/data", 1);
     CHECK(progress_path(buf, sizeof buf) == 0 && strcmp(buf, "/x/data/taicro/progress.txt") == 0, "xdg: %s", buf);
     unsetenv("XDG_DATA_HOME");
@@ -503,6 +643,7 @@ int main(int argc, char **argv)
     test_level_valid();
     test_level_errors();
     test_level_fuzz();
+    test_free_spot();
     test_scripts();
     test_recorder(tmpdir);
     test_progress(tmpdir);
