@@ -6,14 +6,14 @@
 #                     solution replay (must win) and a no-digging run (must not win)
 #   make screenshots  write docs/screenshots/*.png
 
-GAME_CORE_SRC := game/level.c game/script.c game/progress.c
-GAME_SRC      := $(GAME_CORE_SRC) game/image.c game/play.c game/render.c game/canvas.c game/font.c game/main.c
+GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/sfx.c
+GAME_SRC      := $(GAME_CORE_SRC) game/image.c game/audio.c game/play.c game/render.c game/canvas.c game/font.c game/main.c
 GAME_HDR      := $(wildcard game/*.h)
 GAME_CFLAGS   := $(WARN) -O2 -fopenmp -I$(INCLUDE)
 TAICRO        := $(BUILD)/taicro
 GAME_UNITS    := $(BUILD)/taicro_units
 GAME_IMGTEST  := $(BUILD)/taicro_image_test
-# SDL2 for the window, SDL2_image for PNG screenshots (IMG_SavePNG)
+# SDL2 for the window and the sound, SDL2_image for PNG screenshots (IMG_SavePNG)
 GAME_SDL      = $$(pkg-config --cflags --libs sdl2 SDL2_image)
 GAME_SHOTS    := docs/screenshots
 
@@ -62,4 +62,8 @@ screenshots: $(TAICRO)
 	$(SHOT) --level 10 --replay levels/10.solution --frames 440 --screenshot $(GAME_SHOTS)/level10-poison-rain.png || [ $$? -eq 1 ]
 	$(SHOT) --level 12 --replay levels/12.solution --frames 400 --screenshot $(GAME_SHOTS)/level12-flood.png || [ $$? -eq 1 ]
 	$(SHOT) --level 6 --replay levels/06.solution --screenshot $(GAME_SHOTS)/level06-clear.png
+	$(SHOT) --level 1 --replay levels/01.solution --frames 200 --screenshot $(GAME_SHOTS)/level01-bath.png || [ $$? -eq 1 ]
+	$(SHOT) --level 10 --screenshot $(GAME_SHOTS)/level10-poisoned-bath.png || [ $$? -eq 1 ]
+	printf 'unlocked 12\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\nbest 7 3\nbest 8 3\nbest 9 1\nbest 10 3\nbest 11 2\nbest 12 3\n' > $(BUILD)/shot-end.txt
+	$(SHOT) --end-screen --progress $(BUILD)/shot-end.txt --screenshot $(GAME_SHOTS)/end.png
 	@ls -l $(GAME_SHOTS)

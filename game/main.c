@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "audio.h"
 #include "image.h"
 #include "level.h"
 #include "play.h"
@@ -33,7 +34,7 @@ typedef struct Options {
     const char *progress;
     const char *inject;     /* drive the window's mouse from a script (tests) */
     int threads;
-    int headless, stats, menu, end_screen, check, no_save, quiet, unlock_all;
+    int headless, stats, menu, end_screen, check, no_save, quiet, unlock_all, no_audio;
     long frames;            /* 0 = unlimited in a window, 3600 headless */
 } Options;
 
@@ -58,6 +59,12 @@ typedef struct App {
     double note_until;      /* ms (now_ms) when it goes away */
     int debug;              /* F3: fps, particles, substeps */
     int opened;             /* the current level's win unlocked the next one */
+    Audio audio;            /* closed (silent) headless, with --no-audio or with no device */
+    int sound_note;         /* frames left to show the sound settings in the HUD */
+    DuckState prev_duck[LEVEL_DUCKS]; /* for the sounds: what changed this frame */
+    PlayState prev_play;
+    long prev_dug;
+    int last_dig_sound;     /* frame of the last dig sound */
     int wmx, wmy;           /* mouse, window pixels (-1: outside) */
     int paused;
     int mouse_down, mouse_in, moved;
@@ -104,10 +111,12 @@ static void usage(FILE *f)
             "  --inject FILE       window mode: feed a dig script in as mouse events (a test of\n"
             "                      the input path; exit 0 if the level is won)\n"
             "  --no-save           do not write progress\n"
+            "  --no-audio          no sound (headless runs never open an audio device)\n"
             "  --check             load every level and solution, report errors, exit\n"
             "  --quiet             print less\n"
             "keys: hold the left mouse button to dig; R restart, Space pause, Esc menu,\n"
-            "      N / P next / previous unlocked level, F3 debug numbers, F12 screenshot\n");
+            "      N / P next / previous unlocked level, M mute, - / + volume, F3 debug numbers,\n"
+            "      F12 screenshot\n");
 }
 
 static int parse_args(int argc, char **argv, Options *o)
@@ -128,6 +137,7 @@ static int parse_args(int argc, char **argv, Options *o)
         else if (!strcmp(a, "--menu")) o->menu = 1;
         else if (!strcmp(a, "--end-screen")) o->end_screen = 1;
         else if (!strcmp(a, "--unlock-all")) o->unlock_all = 1;
+        else if (!strcmp(a, "--no-audio")) o->no_audio = 1;
         else if (!strcmp(a, "--check")) o->check = 1;
         else if (!strcmp(a, "--no-save")) o->no_save = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
@@ -290,6 +300,11 @@ static int start_level(App *app, int index)
     }
     app->have_play = 1;
     app->opened = 0;
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        app->prev_duck[d] = DUCK_WAITING;
+    app->prev_play = PLAY_RUNNING;
+    app->prev_dug = 0;
+    app->last_dig_sound = -100;
     app->paused = 0;
     app->mouse_down = 0;
     render_reset(&app->rend);
@@ -323,6 +338,86 @@ static void fill_hud(const App *app, HudInfo *h, float fps)
     h->debug = app->debug;
     h->mouse_x = app->wmx;
     h->mouse_y = app->wmy;
+    h->muted = app->prog.muted;
+    h->volume = app->prog.volume;
+    h->sound_note = app->sound_note;
+}
+
+/* ---- sound ------------------------------------------------------------------------------ */
+
+/* The sounds of the frame just played: digging, running water, water going
+ * down the pipe, ducks, and the end of the level. */
+static void sound_events(App *app)
+{
+    Audio *au = &app->audio;
+    if (!au->open)
+        return;
+    const Play *p = &app->play;
+    long dug = p->dug - app->prev_dug;
+    app->prev_dug = p->dug;
+    if (dug > 0 && p->frame - app->last_dig_sound >= 5) {
+        float g = 0.35f + (float)dug / 80.0f;
+        audio_play(au, SFX_DIG, g > 0.9f ? 0.9f : g);
+        app->last_dig_sound = p->frame;
+    }
+    for (int d = 0; d < LEVEL_DUCKS; d++) {
+        if (p->duck[d] != app->prev_duck[d]) {
+            if (p->duck[d] == DUCK_COLLECTED)
+                audio_play(au, SFX_SQUEAK, 0.9f);
+            else if (p->duck[d] == DUCK_POISONED)
+                audio_play(au, SFX_POISON, 0.6f);
+        }
+        app->prev_duck[d] = p->duck[d];
+    }
+    if (p->state != app->prev_play) {
+        if (p->state == PLAY_WON)
+            audio_play(au, SFX_WIN, 0.9f);
+        else if (p->state == PLAY_LOST) {
+            if (p->poison_in_pipe > 0)
+                audio_play(au, SFX_POISON, 0.9f);
+            audio_play(au, SFX_LOSE, 0.7f);
+        }
+        app->prev_play = p->state;
+    }
+    /* water on the move: the particles' RMS speed, full at 25 cells/s */
+    double rms = p->stats.total_mass > 0 ? sqrt(2 * p->stats.kinetic_energy / p->stats.total_mass) : 0;
+    float run = (float)(rms / (25.0 * SIM_DX));
+    audio_loop(au, SFX_LOOP_WATER, 0.45f * (run > 1 ? 1 : run));
+    float in = p->inflow / 10.0f;
+    audio_loop(au, SFX_LOOP_PIPE, 0.8f * (in > 1 ? 1 : in));
+}
+
+static void sound_quiet_loops(App *app)
+{
+    audio_loop(&app->audio, SFX_LOOP_WATER, 0);
+    audio_loop(&app->audio, SFX_LOOP_PIPE, 0);
+}
+
+/* M and - / +: the sound settings, saved with the progress. */
+static void sound_key(App *app, SDL_Keycode k)
+{
+    Progress *g = &app->prog;
+    if (k == SDLK_m)
+        g->muted = !g->muted;
+    else if ((k == SDLK_MINUS || k == SDLK_KP_MINUS) && g->volume > 0)
+        g->volume--;
+    else if ((k == SDLK_EQUALS || k == SDLK_PLUS || k == SDLK_KP_PLUS) && g->volume < PROGRESS_VOLUME_MAX) {
+        g->volume++;
+        g->muted = 0;
+    }
+    audio_settings(&app->audio, g->volume, g->muted);
+    if (!g->muted)
+        audio_play(&app->audio, SFX_CLICK, 0.8f);
+    app->sound_note = 120;
+    if (app->in_menu) {
+        if (g->muted)
+            snprintf(app->note, sizeof app->note, "Sound off (M)");
+        else
+            snprintf(app->note, sizeof app->note, "Volume %d/10 (- +)", g->volume);
+        app->note_until = now_ms() + 1500;
+    }
+    if (app->can_save && progress_save(g, app->prog_path) != 0)
+        fprintf(stderr, "taicro: cannot save progress to %s\n", app->prog_path);
 }
 
 static void note_result(App *app)
@@ -430,7 +525,7 @@ static int run_headless(App *app)
             why = p->state == PLAY_WON ? "won" : "lost";
             if (o->frames > 0)
                 continue; /* an exact frame count was asked for */
-            if (!o->screenshot || p->frame - end_frame >= 60)
+            if (!o->screenshot || p->frame - end_frame >= RESULT_DELAY + 20)
                 break;    /* (a screenshot waits for the result panel) */
             continue;
         }
@@ -530,6 +625,7 @@ static void menu_choose(App *app, int index)
     if (index < 0 || index >= app->nlevels)
         return;
     app->sel = index;
+    audio_play(&app->audio, SFX_CLICK, 0.8f);
     if (index < playable(app)) {
         go_level(app, index);
         return;
@@ -558,6 +654,8 @@ static void to_menu(App *app)
 /* The result panel's actions (its buttons and their keys). */
 static void result_action(App *app, ResultButton b)
 {
+    if (b != BTN_NONE)
+        audio_play(&app->audio, SFX_CLICK, 0.8f);
     switch (b) {
     case BTN_NEXT: go_level(app, app->cur + 1); break;
     case BTN_RETRY: release_brush(app); start_level(app, app->cur); break;
@@ -569,6 +667,11 @@ static void result_action(App *app, ResultButton b)
 
 static void handle_key(App *app, SDL_Keycode k, int *quit)
 {
+    if (k == SDLK_m || k == SDLK_MINUS || k == SDLK_KP_MINUS || k == SDLK_EQUALS || k == SDLK_PLUS ||
+        k == SDLK_KP_PLUS) {
+        sound_key(app, k);
+        return;
+    }
     if (app->in_menu) {
         int n = app->nlevels;
         int cols = n <= 12 ? 4 : n <= 20 ? 5 : 6;
@@ -730,6 +833,13 @@ static int run_window(App *app)
         return 2;
     }
     SDL_RenderSetLogicalSize(ren, WIN_W, WIN_H);
+    if (o->no_audio)
+        snprintf(app->audio.status, sizeof app->audio.status, "audio: off (--no-audio)");
+    else
+        audio_open(&app->audio); /* no device: silent, not an error */
+    audio_settings(&app->audio, app->prog.volume, app->prog.muted);
+    if (!o->quiet)
+        printf("%s\n", app->audio.status);
     SDL_Texture *tex = SDL_CreateTexture(ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, WIN_W, WIN_H);
     if (!tex) {
         fprintf(stderr, "taicro: cannot create a texture: %s\n", SDL_GetError());
@@ -795,7 +905,7 @@ static int run_window(App *app)
                 if (app->in_menu) {
                     app->hover = render_menu_hit(app->nlevels, ev.motion.x, ev.motion.y);
                 } else if (!replaying) {
-                    app->mouse_in = ly >= 0;
+                    app->mouse_in = ly >= 0 && ly < LEVEL_H; /* not over the HUD or the bath */
                     if (app->mouse_down && digging_allowed(app))
                         dig_to(app, lx, ly, 0);
                     else {
@@ -821,7 +931,7 @@ static int run_window(App *app)
                 } else if (!replaying && digging_allowed(app)) {
                     float lx, ly;
                     to_level((float)ev.button.x, (float)ev.button.y, &lx, &ly);
-                    if (ly >= 0) {
+                    if (ly >= 0 && ly < LEVEL_H) {
                         app->mouse_down = 1;
                         dig_to(app, lx, ly, 1);
                     }
@@ -841,6 +951,10 @@ static int run_window(App *app)
             }
         }
         double sim0 = 0;
+        if (app->sound_note > 0)
+            app->sound_note--;
+        if (app->in_end || app->in_menu)
+            sound_quiet_loops(app);
         if (app->in_end) {
             double d0 = now_ms();
             render_end(&app->rend, app->levels, app->nlevels, &app->prog);
@@ -875,6 +989,9 @@ static int run_window(App *app)
                     note_result(app);
                     prev_state = p->state;
                 }
+                sound_events(app);
+            } else {
+                sound_quiet_loops(app);
             }
             HudInfo h;
             fill_hud(app, &h, (float)fps);
@@ -937,6 +1054,7 @@ static int run_window(App *app)
     }
     script_free(&script);
     script_recorder_close(&app->rec);
+    audio_close(&app->audio);
     SDL_DestroyTexture(tex);
     SDL_DestroyRenderer(ren);
     SDL_DestroyWindow(win);

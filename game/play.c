@@ -422,6 +422,7 @@ int play_step(Play *p)
     int pz = mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_POISON);
     if (w > 0 || pz > 0 || mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_SAND) > 0)
         mpm_particles_erase_rect(p->world, ix0, iy0, ix1, iy1, MASK_WATER | MASK_POISON | MASK_SAND);
+    p->inflow = p->state == PLAY_RUNNING ? w : 0;
     if (p->state == PLAY_RUNNING) {
         if (w > 0 || pz > 0)
             p->quiet_frames = 0;

@@ -62,6 +62,7 @@ typedef struct Play {
     int end_frame;           /* frame the level was won or lost */
     int collected;           /* water particles swallowed by the pipe */
     int poison_in_pipe;
+    int inflow;              /* water particles the pipe swallowed in the last frame */
     int duck_absorbed[LEVEL_DUCKS];
     DuckState duck[LEVEL_DUCKS];
     int duck_frame[LEVEL_DUCKS]; /* frame the duck was collected or poisoned */

@@ -149,6 +149,7 @@ void render_free(Renderer *r)
 
 void render_reset(Renderer *r)
 {
+    r->bath_for = NULL;
     r->terrain_for = NULL;
     r->terrain_version = 0;
 }
@@ -559,7 +560,7 @@ static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
 #define BTN_H 34
 #define BTN_GAP 16
 
-static int panel_up(const Play *p) { return p->state != PLAY_RUNNING && p->frame - p->end_frame >= 40; }
+static int panel_up(const Play *p) { return p->state != PLAY_RUNNING && p->frame - p->end_frame >= RESULT_DELAY; }
 
 /* The buttons of the panel for this result: ids and rectangles (x, y, w, h). */
 static int result_buttons(const Play *p, const HudInfo *h, ResultButton ids[3], int rect[3][4])
@@ -714,6 +715,241 @@ static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
         draw_result_panel(r, p, h);
 }
 
+/* ---- the croc's bath ------------------------------------------------------------------------ */
+
+/* The pipe's end: the '=' run in the map's bottom row (else the inlet's columns),
+ * in window pixels. */
+static void pipe_end(const Level *L, int *x0, int *x1)
+{
+    int a = -1, b = -1;
+    for (int c = 0; c < LEVEL_W; c++)
+        if (L->map[LEVEL_H - 1][c] == MAP_PIPE) {
+            if (a < 0)
+                a = c;
+            b = c;
+        }
+    if (a < 0) {
+        a = L->inlet_x;
+        b = L->inlet_x + L->inlet_w - 1;
+    }
+    *x0 = a * CELLS_PER_CHAR * PX_PER_CELL;
+    *x1 = (b + 1) * CELLS_PER_CHAR * PX_PER_CELL;
+}
+
+typedef enum { CROC_WAITING, CROC_HAPPY, CROC_UPSET, CROC_SAD } CrocMood;
+
+/* The croc's head (the sprite's top seven rows) at scale s, in a mood. */
+static void draw_croc_head(Canvas *c, int x, int y, int s, CrocMood mood, int anim, int look)
+{
+    int blink = mood == CROC_WAITING && (anim % 180) < 6;
+    for (int j = 0; j < 7; j++)
+        for (int i = 0; i < 24; i++) {
+            char ch = croc_sprite[j][i];
+            uint32_t col;
+            switch (ch) {
+            case 'g': col = RGB(40, 120, 60); break;
+            case 'G': col = RGB(80, 180, 90); break;
+            case 'w': col = RGB(250, 250, 240); break;
+            case 'k': col = RGB(20, 20, 20); break;
+            default: continue;
+            }
+            if (mood == CROC_UPSET && (ch == 'g' || ch == 'G'))
+                col = ch == 'g' ? RGB(96, 70, 120) : RGB(150, 110, 170); /* poisoned: purple */
+            if (j <= 2 && (ch == 'k' || ch == 'w') && (blink || mood == CROC_HAPPY)) {
+                /* closed eyes: a happy arc, or a blink */
+                col = j == 1 ? RGB(20, 20, 20) : RGB(40, 120, 60);
+                if (j == 0)
+                    continue;
+            }
+            int dx = (j == 1 && ch == 'k' && !blink && mood != CROC_HAPPY) ? look : 0;
+            canvas_fill(c, x + i * s + dx, y + j * s, s, s, col);
+        }
+    if (mood == CROC_SAD || mood == CROC_UPSET) /* brows */
+        for (int e = 0; e < 2; e++) {
+            int ex = x + (3 + e * 6) * s;
+            for (int k = 0; k < 4; k++)
+                canvas_fill(c, ex + k * s / 2, y - s - (e ? k : 3 - k) * s / 3, s / 2 + 1, s / 2, RGB(20, 20, 20));
+        }
+}
+
+/* A speech bubble; x is its left edge, or its right edge + 200 - w when it
+ * grows to the left (a bubble is at most 200 px wide here). */
+static void say(Canvas *c, int x, int y, const char *msg, uint32_t fill, int left)
+{
+    int w = canvas_text_width(msg, 2) + 20;
+    if (left)
+        x += 200 - w;
+    if (x + w > WIN_W - 4)
+        x = WIN_W - 4 - w;
+    if (x < 4)
+        x = 4;
+    canvas_panel(c, x, y, w, 28, fill, 240, RGB(30, 30, 40));
+    canvas_text(c, x + 10, y + 7, 2, RGB(30, 30, 40), msg);
+}
+
+static float splash_rand(Renderer *r)
+{
+    uint32_t x = r->splash_rng ? r->splash_rng : 0x1234567u;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    r->splash_rng = x;
+    return (x >> 8) * (1.0f / 16777216.0f);
+}
+
+static void draw_bath(Renderer *r, const Play *p)
+{
+    Canvas *c = &r->c;
+    const Level *L = p->lvl;
+    if (r->bath_for != p || p->collected < r->bath_last) {
+        r->bath_for = p;
+        r->bath_last = p->collected;
+        r->bath_flow = 0;
+        r->bath_level = p->collected >= L->goal ? 1.0f : (float)p->collected / L->goal;
+        r->bath_flow = (float)p->inflow;
+        r->bath_frame = p->frame;
+        r->splash_n = 0;
+    }
+    /* the bathroom: tiles under the rock */
+    for (int y = BATH_Y; y < WIN_H; y++)
+        for (int x = 0; x < WIN_W; x++) {
+            int tx = x % 32, ty = (y - BATH_Y) % 32;
+            uint32_t t = ((x / 32 + (y - BATH_Y) / 32) & 1) ? RGB(58, 74, 92) : RGB(66, 84, 104);
+            if (tx == 0 || ty == 0)
+                t = RGB(40, 50, 64);
+            c->px[(size_t)y * WIN_W + x] = t;
+        }
+    canvas_fill(c, 0, BATH_Y, WIN_W, 3, RGB(20, 18, 24));
+    int px0, px1;
+    pipe_end(L, &px0, &px1);
+    int pcx = (px0 + px1) / 2;
+    /* the pipe comes through the ceiling and ends in a spout */
+    int pw = px1 - px0 - 24;
+    if (pw < 16)
+        pw = 16;
+    int spout_y = BATH_Y + 14;
+    for (int x = pcx - pw / 2; x < pcx + pw / 2; x++) {
+        float t = (float)(x - (pcx - pw / 2)) / pw;
+        uint32_t col = color_scale(RGB(96, 150, 128), (int)((0.45f + 0.75f * sinf(3.14159f * t)) * 256));
+        canvas_fill(c, x, BATH_Y, 1, spout_y - BATH_Y, col);
+    }
+    canvas_fill(c, pcx - pw / 2 - 4, spout_y - 4, pw + 8, 6, RGB(70, 110, 96));
+    /* the tub */
+    /* the tub: the water falls into one end, the croc lies at the other */
+    int tw = 320, th = 58;
+    int croc_s = 6, croc_w = 24 * croc_s;
+    int croc_right = pcx - 70 + tw <= WIN_W - 6;
+    int tx = croc_right ? pcx - 70 : pcx + 70 - tw;
+    if (tx < 6)
+        tx = 6;
+    int ty = WIN_H - th - 6;
+    int croc_x = croc_right ? tx + tw - croc_w - 12 : tx + 12;
+    CrocMood mood = CROC_WAITING;
+    if (p->state == PLAY_WON)
+        mood = CROC_HAPPY;
+    else if (p->poison_in_pipe > 0)
+        mood = CROC_UPSET;
+    else if (p->state == PLAY_LOST)
+        mood = CROC_SAD;
+    int since = p->state != PLAY_RUNNING ? p->frame - p->end_frame : 0;
+    int bob = mood == CROC_HAPPY ? (int)(-6 * fabsf(sinf(since * 0.15f))) : (int)(2 * sinf(r->anim * 0.05f));
+    int croc_y = ty - 5 * croc_s + bob; /* eyes and snout above the rim */
+    if (croc_y < spout_y + 4)
+        croc_y = spout_y + 4;
+    int look = pcx < croc_x + croc_w / 2 ? -croc_s / 2 : croc_s / 2; /* eyes on the pipe */
+    canvas_fill(c, croc_x + croc_s, croc_y + 7 * croc_s, croc_w - 2 * croc_s, ty + th - croc_y - 7 * croc_s - 4,
+                mood == CROC_UPSET ? RGB(96, 70, 120) : RGB(40, 120, 60));
+    draw_croc_head(c, croc_x, croc_y, croc_s, mood, p->frame + 40, look);
+
+    /* water: the level the pipe has delivered, rising smoothly */
+    float goal = (float)L->goal;
+    float want = p->collected >= L->goal ? 1.0f : p->collected / goal;
+    /* frames since the last drawing: a headless screenshot draws only once */
+    int dt = p->frame - r->bath_frame;
+    if (dt < 1)
+        dt = 1;
+    r->bath_frame = p->frame;
+    r->bath_level += (want - r->bath_level) * (1.0f - powf(0.92f, (float)dt));
+    int arrived = p->inflow;
+    r->bath_last = p->collected;
+    float k = powf(0.85f, (float)dt);
+    r->bath_flow = r->bath_flow * k + (1.0f - k) * (float)arrived;
+    int inner = th - 8;
+    int wl = (int)(inner * r->bath_level + 0.5f);
+    int poison = p->poison_in_pipe > 0;
+    if (poison && wl < 10)
+        wl = 10; /* the poison that came down */
+    uint32_t wtop = poison ? RGB(206, 112, 232) : RGB(120, 200, 255), wdeep = poison ? RGB(110, 30, 150) : RGB(30, 100, 210);
+    for (int y = 0; y < wl; y++) {
+        int yy = ty + th - 4 - wl + y;
+        int wave = y == 0 ? (int)(2 * sinf(r->anim * 0.15f)) : 0;
+        canvas_blend(c, tx + 6, yy + wave, tw - 12, 1, mixf(wtop, wdeep, (float)y / (inner + 1)), 200);
+    }
+    /* the stream from the spout while water arrives, and its splashes */
+    int surface = ty + th - 4 - wl;
+    if (r->bath_flow > 0.2f) {
+        int sw = (int)(3 + r->bath_flow * 1.5f);
+        if (sw > pw - 4)
+            sw = pw - 4;
+        canvas_blend(c, pcx - sw / 2, spout_y + 2, sw, surface - spout_y - 2, poison ? RGB(170, 80, 210) : RGB(90, 180, 250),
+                     210);
+        int spawn = arrived > 0 ? 1 + arrived / 6 : 0;
+        for (int k = 0; k < spawn && r->splash_n < BATH_SPLASH_MAX; k++) {
+            float *d = r->splash[r->splash_n++];
+            d[0] = pcx + (splash_rand(r) - 0.5f) * sw;
+            d[1] = (float)surface;
+            d[2] = (splash_rand(r) - 0.5f) * 5.0f;
+            d[3] = -1.5f - 3.0f * splash_rand(r);
+            d[4] = 20 + 10 * splash_rand(r);
+        }
+    }
+    for (int k = 0; k < r->splash_n;) {
+        float *d = r->splash[k];
+        d[0] += d[2];
+        d[1] += d[3];
+        d[3] += 0.35f;
+        d[4] -= 1;
+        if (d[4] <= 0 || d[1] > surface + 2) {
+            memcpy(d, r->splash[--r->splash_n], sizeof r->splash[0]);
+            continue;
+        }
+        canvas_disc(c, d[0], d[1], 2.0f, poison ? RGB(220, 150, 240) : RGB(190, 230, 255), 230);
+        k++;
+    }
+    /* the tub's rim and feet, over the water */
+    canvas_fill(c, tx, ty, tw, 5, RGB(240, 240, 248));
+    canvas_fill(c, tx, ty, 5, th, RGB(226, 226, 236));
+    canvas_fill(c, tx + tw - 5, ty, 5, th, RGB(226, 226, 236));
+    canvas_fill(c, tx + 4, ty + th - 5, tw - 8, 5, RGB(210, 210, 222));
+    canvas_fill(c, tx + 12, ty + th, 10, 6, RGB(200, 180, 90));
+    canvas_fill(c, tx + tw - 22, ty + th, 10, 6, RGB(200, 180, 90));
+    /* how full, beside the tub */
+    char buf[48];
+    int pct = (int)(100L * (p->collected > L->goal ? L->goal : p->collected) / L->goal);
+    snprintf(buf, sizeof buf, "bath %d%%", pct);
+    /* the label and the croc's words go on the side of the tub with more room */
+    int left = tx > WIN_W - tx - tw;
+    int lx = left ? tx - 16 - canvas_text_width(buf, 2) : tx + tw + 16;
+    canvas_text_shadow(c, lx, BATH_Y + 80, 2, RGB(220, 236, 255), buf);
+
+    /* the croc's reaction */
+    int bx = left ? tx - 16 - 200 : tx + tw + 16, by = BATH_Y + 34;
+    if (mood == CROC_HAPPY) {
+        say(c, bx, by, p->collected >= L->goal ? "Aaah! Full bath!" : "Aaah!", RGB(255, 248, 210), left);
+        for (int k = 0; k < 6; k++) { /* sparkles */
+            float a = since * 0.08f + k * 1.047f;
+            float rx = croc_x + croc_w / 2 + cosf(a) * (40 + 6 * sinf(since * 0.2f)), ry = croc_y + 10 + sinf(a) * 18;
+            canvas_disc(c, rx, ry, 2.5f, RGB(255, 240, 140), 230);
+        }
+    } else if (mood == CROC_UPSET) {
+        say(c, bx, by, "Yuck! Poison!", RGB(236, 200, 255), left);
+    } else if (mood == CROC_SAD) {
+        say(c, bx, by, "No bath today...", RGB(220, 220, 230), left);
+    } else if (r->bath_flow > 0.5f) {
+        say(c, bx, by, "Splash!", RGB(210, 236, 255), left);
+    }
+}
+
 void render_game(Renderer *r, Play *p, const HudInfo *h)
 {
     r->anim++;
@@ -732,6 +968,7 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
                     h->digging ? 220 : 150);
     }
     draw_hud(r, p, h);
+    draw_bath(r, p);
     draw_overlays(r, p, h);
 }
 

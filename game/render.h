@@ -16,8 +16,12 @@
 #define HUD_H 36
 #define FIELD_W (SIM_W * PX_PER_CELL)  /* 960 */
 #define FIELD_H (SIM_H * PX_PER_CELL)  /* 540 */
+#define BATH_H 120                     /* the croc's bathroom under the map, at the pipe's end */
+#define BATH_Y (HUD_H + FIELD_H)       /* its top row */
 #define WIN_W FIELD_W
-#define WIN_H (FIELD_H + HUD_H)        /* 576 */
+#define WIN_H (FIELD_H + HUD_H + BATH_H) /* 696 */
+#define BATH_SPLASH_MAX 48
+#define RESULT_DELAY 75                /* frames from the end to the result panel: the croc reacts first */
 #define MENU_MAX 32
 
 /* The result panel's buttons. */
@@ -55,6 +59,15 @@ typedef struct Renderer {
     HintPlace hint_place;
     int stuck_x, stuck_y;          /* map cell of the "stuck?" prompt's top-left corner */
     int hint_alpha;                /* 0..256: the hint fades while the cursor is near it */
+    /* the croc's bath */
+    const Play *bath_for;
+    int bath_last;                 /* p->collected at the last frame drawn */
+    int bath_frame;                /* p->frame at the last frame drawn */
+    float bath_flow;               /* smoothed water arriving, particles per frame */
+    float bath_level;              /* drawn water level, 0..1 of the goal */
+    int splash_n;
+    float splash[BATH_SPLASH_MAX][5]; /* x, y, vx, vy, life (frames) */
+    uint32_t splash_rng;
 } Renderer;
 
 int render_init(Renderer *r);

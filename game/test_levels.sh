@@ -42,12 +42,19 @@ done
 # The interactive input path: the solution of level 1 fed in as SDL mouse
 # events to a real (dummy-driver) window must win, and the recording the game
 # makes of that play must win again as a headless replay.
+# Its sound goes to SDL's "disk" audio driver (a file of 16-bit samples), which
+# must hold more than silence.
 (
-    SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 1 --inject "$DIR/01.solution" \
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=disk SDL_DISKAUDIOFILE="$OUT/sound.raw" \
+        OMP_NUM_THREADS=1 \
+        "$TAICRO" --levels "$DIR" --level 1 --inject "$DIR/01.solution" \
         --record "$OUT/rec01.script" --no-save > "$OUT/inject.log" 2>&1
     rc=$?
     if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
     echo "$st 01 mouse events in a window (exit $rc, must be 0) $(tail -n 1 "$OUT/inject.log")" > "$OUT/zz-input.none"
+    loud=$(tr -d '\000' < "$OUT/sound.raw" 2>/dev/null | wc -c)
+    if grep -q '^audio: 22050 Hz' "$OUT/inject.log" && [ "$loud" -gt 20000 ]; then st=ok; else st=FAIL; fi
+    echo "$st 01 sound: $(grep '^audio' "$OUT/inject.log"), $loud non-zero bytes of samples" >> "$OUT/zz-input.none"
     OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level 1 --replay "$OUT/rec01.script" > "$OUT/rec.log" 2>&1
     rc=$?
     if [ $rc -eq 0 ] && [ "$(grep -c up "$OUT/rec01.script")" -ge 1 ]; then st=ok; else st=FAIL; fi
@@ -61,6 +68,21 @@ done
         > "$OUT/stuck.log" 2>&1
     if grep -q '^stuck prompt from frame' "$OUT/stuck.log"; then st=ok; else st=FAIL; fi
     echo "$st 01 stuck prompt after a dead-end dig: $(grep '^stuck' "$OUT/stuck.log" || echo none)" > "$OUT/zz-stuck.none"
+) &
+# No audio device: the game plays on silently with one line of explanation and
+# nothing on stderr; --no-audio opens none at all.
+(
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=no-such-driver OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 1 \
+        --frames 20 --no-save > "$OUT/silent.log" 2> "$OUT/silent.err"
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q 'playing silently' "$OUT/silent.log" && [ ! -s "$OUT/silent.err" ]; then st=ok; else st=FAIL; fi
+    echo "$st no audio device (exit $rc, must be 0, stderr empty): $(grep '^audio' "$OUT/silent.log")" > "$OUT/zz-sound.none"
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=disk SDL_DISKAUDIOFILE="$OUT/none.raw" \
+        OMP_NUM_THREADS=1 "$TAICRO" \
+        --levels "$DIR" --level 1 --frames 20 --no-save --no-audio > "$OUT/noaudio.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q '^audio: off' "$OUT/noaudio.log" && [ ! -e "$OUT/none.raw" ]; then st=ok; else st=FAIL; fi
+    echo "$st --no-audio opens no device (exit $rc): $(grep '^audio' "$OUT/noaudio.log")" >> "$OUT/zz-sound.none"
 ) &
 wait
 if grep -q '^stuck prompt' "$OUT/01.solution.log"; then st=FAIL; else st=ok; fi

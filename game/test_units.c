@@ -17,6 +17,7 @@
 #include "level.h"
 #include "progress.h"
 #include "script.h"
+#include "sfx.h"
 
 static int failures = 0, checks = 0;
 
@@ -632,6 +633,118 @@ static void test_progress(const char *tmpdir)
           "home: %s", buf);
 }
 
+/* ---- sounds --------------------------------------------------------------------------------- */
+
+static void test_sounds(void)
+{
+    SfxBank b, b2;
+    CHECK(sfx_bank_make(&b) == 0, "sfx_bank_make failed");
+    static const char *names[SFX_COUNT] = {"dig", "squeak", "win", "lose", "poison", "click"};
+    for (int i = 0; i < SFX_COUNT + SFX_LOOP_COUNT; i++) {
+        const SfxSound *d = i < SFX_COUNT ? &b.sound[i] : &b.loop[i - SFX_COUNT];
+        const char *name = i < SFX_COUNT ? names[i] : i == SFX_COUNT ? "water loop" : "pipe loop";
+        CHECK(d->s != NULL && d->n >= SFX_RATE / 50 && d->n <= 2 * SFX_RATE, "%s: %d samples", name, d->n);
+        if (!d->s)
+            continue;
+        float peak = 0, sum2 = 0;
+        int finite = 1;
+        for (int k = 0; k < d->n; k++) {
+            if (!isfinite(d->s[k]))
+                finite = 0;
+            if (fabsf(d->s[k]) > peak)
+                peak = fabsf(d->s[k]);
+            sum2 += d->s[k] * d->s[k];
+        }
+        float rms = sqrtf(sum2 / d->n);
+        CHECK(finite && peak >= 0.3f && peak <= 0.8f && rms > 0.02f, "%s: peak %g, rms %g", name, peak, rms);
+        if (i < SFX_COUNT)
+            CHECK(fabsf(d->s[0]) < 0.02f && fabsf(d->s[d->n - 1]) < 0.02f, "%s starts or ends with a click (%g, %g)",
+                  name, d->s[0], d->s[d->n - 1]);
+        else
+            CHECK(fabsf(d->s[d->n - 1] - d->s[0]) < 0.1f, "%s: a step of %g where it wraps", name,
+                  d->s[d->n - 1] - d->s[0]);
+    }
+    CHECK(sfx_bank_make(&b2) == 0 && memcmp(b.sound[SFX_SQUEAK].s, b2.sound[SFX_SQUEAK].s,
+                                            sizeof(float) * (size_t)b.sound[SFX_SQUEAK].n) == 0,
+          "the synthesis is deterministic");
+    sfx_bank_free(&b2);
+
+    static int16_t out[4 * SFX_RATE], one[4 * SFX_RATE];
+    SfxMixer m;
+    sfx_mixer_init(&m, &b);
+    sfx_mix(&m, out, SFX_RATE / 10);
+    int nz = 0;
+    for (int k = 0; k < SFX_RATE / 10; k++)
+        nz += out[k] != 0;
+    CHECK(nz == 0, "an idle mixer makes %d non-zero samples", nz);
+
+    int n = b.sound[SFX_SQUEAK].n;
+    sfx_play(&m, SFX_SQUEAK, 1.0f);
+    CHECK(sfx_active(&m) == 1, "one voice plays");
+    sfx_mix(&m, out, n + 100);
+    int peak = 0, tail = 0;
+    for (int k = 0; k < n; k++)
+        if (abs(out[k]) > peak)
+            peak = abs(out[k]);
+    for (int k = n; k < n + 100; k++)
+        tail += out[k] != 0;
+    CHECK(peak > 15000 && tail == 0 && sfx_active(&m) == 0, "squeak: peak %d, %d samples after its end, %d voices",
+          peak, tail, sfx_active(&m));
+
+    /* muted or at volume 0: silence, while the sound still runs its course */
+    for (int pass = 0; pass < 2; pass++) {
+        sfx_mixer_init(&m, &b);
+        if (pass == 0)
+            m.muted = 1;
+        else
+            m.volume = 0;
+        sfx_play(&m, SFX_WIN, 1.0f);
+        sfx_loop(&m, SFX_LOOP_WATER, 1.0f);
+        sfx_mix(&m, out, SFX_RATE);
+        nz = 0;
+        for (int k = 0; k < SFX_RATE; k++)
+            nz += out[k] != 0;
+        CHECK(nz == 0, "%s: %d non-zero samples", pass ? "volume 0" : "muted", nz);
+    }
+
+    /* a full house: the oldest voice gives way, and a loud mix is limited, not wrapped round */
+    sfx_mixer_init(&m, &b);
+    for (int k = 0; k < SFX_VOICES + 3; k++)
+        sfx_play(&m, SFX_WIN, 1.0f);
+    CHECK(sfx_active(&m) == SFX_VOICES, "%d voices for %d sounds", sfx_active(&m), SFX_VOICES + 3);
+    int wn = b.sound[SFX_WIN].n;
+    sfx_mix(&m, out, wn);
+    SfxMixer m1;
+    sfx_mixer_init(&m1, &b);
+    sfx_play(&m1, SFX_WIN, 1.0f);
+    sfx_mix(&m1, one, wn);
+    int flips = 0, loud = 0;
+    for (int k = 0; k < wn; k++) {
+        if (abs(one[k]) > 2000 && (one[k] > 0) != (out[k] > 0))
+            flips++;
+        if (abs(out[k]) > 30000)
+            loud++;
+    }
+    CHECK(flips == 0 && loud > 0, "eight voices at once: %d samples wrapped round, %d near full scale", flips, loud);
+
+    /* loops ease in and out */
+    sfx_mixer_init(&m, &b);
+    sfx_loop(&m, SFX_LOOP_PIPE, 1.0f);
+    sfx_mix(&m, out, SFX_RATE / 2);
+    int first = abs(out[0]), later = 0;
+    for (int k = SFX_RATE / 10; k < SFX_RATE / 2; k++)
+        if (abs(out[k]) > later)
+            later = abs(out[k]);
+    CHECK(first < 200 && later > 5000, "a loop fades in (first sample %d, later peak %d)", first, later);
+    sfx_loop(&m, SFX_LOOP_PIPE, 0.0f);
+    sfx_mix(&m, out, SFX_RATE / 2);
+    nz = 0;
+    for (int k = SFX_RATE / 10; k < SFX_RATE / 2; k++)
+        nz += out[k] != 0;
+    CHECK(nz == 0, "a loop set to 0 goes quiet (%d non-zero samples after 0.1 s)", nz);
+    sfx_bank_free(&b);
+}
+
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -647,6 +760,7 @@ int main(int argc, char **argv)
     test_scripts();
     test_recorder(tmpdir);
     test_progress(tmpdir);
+    test_sounds();
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];
