@@ -3,7 +3,8 @@
 #   make game         build $(BUILD)/taicro
 #   make play         build and run it in a window
 #   make test-game    loader/unit tests, the screenshot writer's test, every level's
-#                     solution replay (must win) and a no-digging run (must not win)
+#                     solution replay (must win), a no-digging run (must not win) and
+#                     its .naive replay if it has one (must not get 3 ducks)
 #   make screenshots  write docs/screenshots/*.png
 
 GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/sfx.c
@@ -64,6 +65,8 @@ screenshots: $(TAICRO)
 	$(SHOT) --level 6 --replay levels/06.solution --screenshot $(GAME_SHOTS)/level06-clear.png
 	$(SHOT) --level 1 --replay levels/01.solution --frames 200 --screenshot $(GAME_SHOTS)/level01-bath.png || [ $$? -eq 1 ]
 	$(SHOT) --level 10 --screenshot $(GAME_SHOTS)/level10-poisoned-bath.png || [ $$? -eq 1 ]
+	$(SHOT) --level 13 --replay levels/13.solution --frames 700 --screenshot $(GAME_SHOTS)/level13-switch-gate.png || [ $$? -eq 1 ]
+	$(SHOT) --level 14 --replay levels/14.solution --frames 400 --screenshot $(GAME_SHOTS)/level14-algae.png || [ $$? -eq 1 ]
 	printf 'unlocked 12\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\nbest 7 3\nbest 8 3\nbest 9 1\nbest 10 3\nbest 11 2\nbest 12 3\n' > $(BUILD)/shot-end.txt
 	$(SHOT) --end-screen --progress $(BUILD)/shot-end.txt --screenshot $(GAME_SHOTS)/end.png
 	@ls -l $(GAME_SHOTS)

@@ -28,14 +28,16 @@ static int fail(Parser *p, int line, int col, const char *fmt, ...)
 
 int level_is_solid_char(char c)
 {
-    return c == MAP_ROCK || c == MAP_DIRT || c == MAP_PIPE;
+    return c == MAP_ROCK || c == MAP_DIRT || c == MAP_PIPE || LEVEL_GATE_OF(c) != 0;
 }
 
 long level_water_available(const Level *lvl)
 {
-    long n = (long)lvl->count_water * LEVEL_PARTICLES_PER_CHAR;
+    /* with algae, poison can become water too */
+    int algae = lvl->count_algae > 0;
+    long n = (long)(lvl->count_water + (algae ? lvl->count_poison : 0)) * LEVEL_PARTICLES_PER_CHAR;
     for (int i = 0; i < lvl->spout_count; i++)
-        if (lvl->spouts[i].fluid == FLUID_WATER)
+        if (lvl->spouts[i].fluid == FLUID_WATER || algae)
             n += lvl->spouts[i].total;
     return n;
 }
@@ -60,7 +62,7 @@ void level_busy_cells(const Level *lvl, unsigned char busy[LEVEL_H][LEVEL_W])
     for (int y = 0; y < LEVEL_H; y++)
         for (int x = 0; x < LEVEL_W; x++) {
             char c = lvl->map[y][x];
-            if (c != MAP_WATER && c != MAP_POISON && c != MAP_SAND)
+            if (c != MAP_WATER && c != MAP_POISON && c != MAP_SAND && c != MAP_ALGAE && !LEVEL_GATE_OF(c))
                 continue;
             for (int dy = -1; dy <= 1; dy++)
                 for (int dx = -1; dx <= 1; dx++)
@@ -71,6 +73,13 @@ void level_busy_cells(const Level *lvl, unsigned char busy[LEVEL_H][LEVEL_W])
         mark_disc(busy, lvl->spouts[k].x, lvl->spouts[k].y, LEVEL_BUSY_SPOUT);
     for (int d = 0; d < LEVEL_DUCKS; d++)
         mark_disc(busy, lvl->duck_x[d], lvl->duck_y[d], LEVEL_BUSY_DUCK);
+    for (int k = 0; k < lvl->switch_count; k++) {
+        const LevelSwitch *sw = &lvl->switches[k];
+        for (int y = sw->y - 1; y <= sw->y + sw->h; y++)
+            for (int x = sw->x - 1; x <= sw->x + sw->w; x++)
+                if (x >= 0 && y >= 0 && x < LEVEL_W && y < LEVEL_H)
+                    busy[y][x] = 1;
+    }
     for (int y = lvl->inlet_y - LEVEL_BUSY_INLET; y < lvl->inlet_y + lvl->inlet_h + LEVEL_BUSY_INLET; y++)
         for (int x = lvl->inlet_x - LEVEL_BUSY_INLET; x < lvl->inlet_x + lvl->inlet_w + LEVEL_BUSY_INLET; x++)
             if (x >= 0 && y >= 0 && x < LEVEL_W && y < LEVEL_H)
@@ -277,6 +286,7 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
     out->brush = 2.5f;
 
     int seen_line[SEEN_COUNT] = {0};
+    int gate_line[LEVEL_MAX_SWITCHES + 1] = {0}, gate_col[LEVEL_MAX_SWITCHES + 1] = {0};
     int duck_line[LEVEL_DUCKS] = {0};
     int ducks = 0;
     int map_line = 0;  /* line of "map:" */
@@ -326,10 +336,19 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
                     case MAP_SAND: out->count_sand++; break;
                     case MAP_WATER: out->count_water++; break;
                     case MAP_POISON: out->count_poison++; break;
+                    case MAP_ALGAE: out->count_algae++; break;
                     default:
+                        if (LEVEL_GATE_OF(c)) {
+                            int g = LEVEL_GATE_OF(c);
+                            if (!out->count_gate[g]++) {
+                                gate_line[g] = line;
+                                gate_col[g] = (int)k + 1;
+                            }
+                            break;
+                        }
                         return fail(&p, line, (int)k + 1,
                                     "unknown map character '%c' (use '#' rock, '.' dirt, '=' pipe, 's' sand, "
-                                    "'w' water, 'p' poison, ' ' empty)",
+                                    "'w' water, 'p' poison, 'a' algae, '1'-'4' gates, ' ' empty)",
                                     c);
                     }
                     out->map[map_rows][k] = c;
@@ -450,7 +469,7 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
             sp->fluid = FLUID_WATER;
             sp->start = 0;
             sp->line = line;
-            size_t st;
+            size_t st, save;
             size_t m = tok_next(&t, &st);
             if (m) {
                 if (m == 5 && memcmp(s + st, "water", 5) == 0)
@@ -460,7 +479,7 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
                 else
                     return fail(&p, line, (int)st + 1, "spout fluid must be 'water' or 'poison', got '%.*s'",
                                 (int)(m > 20 ? 20 : m), s + st);
-                size_t save = t.pos;
+                save = t.pos;
                 m = tok_next(&t, &st);
                 t.pos = save;
                 if (m) {
@@ -469,14 +488,45 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
                     sp->start = (float)v[6];
                 }
             }
+            save = t.pos;
+            m = tok_next(&t, &st);
+            t.pos = save;
+            if (m) {
+                if (parse_number(&p, &t, "spout period", 0.1, 600, 0, &v[6]) ||
+                    parse_number(&p, &t, "spout on time", 0.05, 600, 0, &v[7]))
+                    return -1;
+                if (v[7] > v[6])
+                    return fail(&p, line, (int)st + 1, "spout on time %g is longer than its period %g", v[7], v[6]);
+                sp->period = (float)v[6];
+                sp->on = (float)v[7];
+            }
             if (expect_end(&p, &t))
                 return -1;
             if (sp->vx * sp->vx + sp->vy * sp->vy < 1.0f)
                 return fail(&p, line, keycol, "spout speed must be at least 1 cell/s");
             out->spout_count++;
+        } else if (KEY("switch")) {
+            if (out->switch_count >= LEVEL_MAX_SWITCHES)
+                return fail(&p, line, keycol, "more than %d switches", LEVEL_MAX_SWITCHES);
+            if (parse_number(&p, &t, "switch x", 0, LEVEL_W - 1, 1, &v[0]) ||
+                parse_number(&p, &t, "switch y", 0, LEVEL_H - 1, 1, &v[1]) ||
+                parse_number(&p, &t, "switch width", 1, LEVEL_W, 1, &v[2]) ||
+                parse_number(&p, &t, "switch height", 1, LEVEL_H, 1, &v[3]) ||
+                parse_number(&p, &t, "switch need", 1, 1e5, 1, &v[4]) || expect_end(&p, &t))
+                return -1;
+            if (v[0] + v[2] > LEVEL_W || v[1] + v[3] > LEVEL_H)
+                return fail(&p, line, keycol, "switch %gx%g at (%g, %g) does not fit in the %dx%d map", v[2], v[3],
+                            v[0], v[1], LEVEL_W, LEVEL_H);
+            LevelSwitch *sw = &out->switches[out->switch_count++];
+            sw->x = (int)v[0];
+            sw->y = (int)v[1];
+            sw->w = (int)v[2];
+            sw->h = (int)v[3];
+            sw->need = (int)v[4];
+            sw->line = line;
         } else {
             return fail(&p, line, keycol, "unknown key '%.*s' (known: name, hint, goal, inlet, duck, duck_need, "
-                        "spout, brush, map)", (int)(klen > 20 ? 20 : klen), key);
+                        "spout, switch, brush, map)", (int)(klen > 20 ? 20 : klen), key);
         }
 #undef KEY
     }
@@ -521,12 +571,33 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
             return fail(&p, sp->line, 1, "spout %d at (%g, %g) must be in an empty map cell, found '%c'", k + 1,
                         sp->x, sp->y, out->map[cy][cx]);
     }
+    for (int g = 1; g <= LEVEL_MAX_SWITCHES; g++)
+        if (out->count_gate[g] && g > out->switch_count)
+            return fail(&p, gate_line[g], gate_col[g],
+                        "gate '%d' has no switch (the level has %d 'switch:' lines; switch %d opens gate '%d')", g,
+                        out->switch_count, g, g);
+    for (int k = 0; k < out->switch_count; k++) {
+        const LevelSwitch *sw = &out->switches[k];
+        if (!out->count_gate[k + 1])
+            return fail(&p, sw->line, 1, "switch %d opens gate '%d', but the map has no '%d' cells", k + 1, k + 1,
+                        k + 1);
+        for (int y = sw->y; y < sw->y + sw->h; y++)
+            for (int x = sw->x; x < sw->x + sw->w; x++)
+                if (level_is_solid_char(out->map[y][x]))
+                    return fail(&p, sw->line, 1,
+                                "switch %d covers solid map cell (%d, %d) '%c' (map line %d, column %d)", k + 1, x,
+                                y, out->map[y][x], map_line + 1 + y, x + 1);
+    }
     long avail = level_water_available(out);
+    for (int k = 0; k < out->switch_count; k++)
+        if (out->switches[k].need > avail)
+            return fail(&p, out->switches[k].line, 1, "switch %d needs %d water particles; the level has %ld", k + 1,
+                        out->switches[k].need, avail);
     if (out->goal > avail)
         return fail(&p, seen_line[SEEN_GOAL], 1, "goal %d is more than the %ld water particles the level has",
                     out->goal, avail);
     if (avail == 0)
-        return fail(&p, map_line, 1, "the level has no water ('w' cells or water spouts)");
+        return fail(&p, map_line, 1, "the level has no water ('w' cells or water spouts, or poison and algae)");
     return 0;
 }
 

@@ -19,6 +19,7 @@
 #define LEVEL_H 54            /* map rows */
 #define LEVEL_DUCKS 3         /* every level has exactly three ducks */
 #define LEVEL_MAX_SPOUTS 8
+#define LEVEL_MAX_SWITCHES 4  /* switch k opens the gate drawn with the digit k */
 #define LEVEL_MAX_FILE (1 << 20) /* larger files are rejected */
 #define LEVEL_NAME_MAX 48
 #define LEVEL_HINT_MAX 160
@@ -36,8 +37,13 @@ enum {
     MAP_PIPE = '=',   /* static solid drawn as metal pipe, never erasable */
     MAP_SAND = 's',   /* sand particles */
     MAP_WATER = 'w',  /* water particles */
-    MAP_POISON = 'p'  /* poison particles */
+    MAP_POISON = 'p', /* poison particles */
+    MAP_GATE1 = '1',  /* '1'..'4': a gate, solid until its switch opens it */
+    MAP_ALGAE = 'a'   /* algae: open space where poison turns into water */
 };
+
+/* 1..LEVEL_MAX_SWITCHES for a gate character, else 0. */
+#define LEVEL_GATE_OF(c) ((c) >= '1' && (c) < '1' + LEVEL_MAX_SWITCHES ? (c) - '0' : 0)
 
 typedef enum { FLUID_WATER = 0, FLUID_POISON = 1 } LevelFluid;
 
@@ -48,8 +54,17 @@ typedef struct LevelSpout {
     int total;        /* particles emitted in all */
     LevelFluid fluid; /* water or poison */
     float start;      /* seconds after the level starts */
+    float period, on; /* pours for `on` seconds of every `period` from start; period 0: always */
     int line;         /* line of the header that defined it */
 } LevelSpout;
+
+/* A switch: when `need` water particles are inside its rectangle at once, the
+ * gate drawn with its digit opens for good. */
+typedef struct LevelSwitch {
+    int x, y, w, h;   /* rectangle, level cells, top-left */
+    int need;         /* water particles */
+    int line;
+} LevelSwitch;
 
 typedef struct Level {
     char name[LEVEL_NAME_MAX];
@@ -61,6 +76,10 @@ typedef struct Level {
     float brush;                      /* dig brush radius, level cells */
     LevelSpout spouts[LEVEL_MAX_SPOUTS];
     int spout_count;
+    LevelSwitch switches[LEVEL_MAX_SWITCHES];
+    int switch_count;
+    int count_gate[LEVEL_MAX_SWITCHES + 1]; /* map characters of gate k (index k) */
+    int count_algae;
     char map[LEVEL_H][LEVEL_W];       /* map characters, row 0 at the top */
     int count_water, count_sand, count_poison, count_dirt, count_rock; /* map characters of each */
 } Level;
@@ -78,14 +97,16 @@ int level_load(const char *path, Level *out, char *err, size_t errlen);
  * Returns NULL (and a message in err) on failure. *len receives the size. */
 char *level_read_file(const char *path, size_t maxlen, size_t *len, char *err, size_t errlen);
 
-/* Water particles available in the level: initial water plus water spouts. */
+/* Water particles available in the level: initial water plus water spouts,
+ * and with algae ('a') the poison and poison spouts as well. */
 long level_water_available(const Level *lvl);
 
 /* 1 if the map character is solid terrain. */
 int level_is_solid_char(char c);
 
-/* Map cells a note on screen (the hint) should not cover: water, poison and
- * sand with one cell around them, LEVEL_BUSY_SPOUT cells around a spout's
+/* Map cells a note on screen (the hint) should not cover: water, poison,
+ * sand, algae and gates with one cell around them, switches with one cell
+ * around them, LEVEL_BUSY_SPOUT cells around a spout's
  * nozzle, LEVEL_BUSY_DUCK around a duck and LEVEL_BUSY_INLET around the inlet.
  * busy[r][c] = 1 for those, 0 elsewhere. */
 #define LEVEL_BUSY_SPOUT 5

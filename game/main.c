@@ -63,6 +63,7 @@ typedef struct App {
     int sound_note;         /* frames left to show the sound settings in the HUD */
     DuckState prev_duck[LEVEL_DUCKS]; /* for the sounds: what changed this frame */
     PlayState prev_play;
+    int prev_gate[LEVEL_MAX_SWITCHES];
     long prev_dug;
     int last_dig_sound;     /* frame of the last dig sound */
     int wmx, wmy;           /* mouse, window pixels (-1: outside) */
@@ -303,6 +304,7 @@ static int start_level(App *app, int index)
     for (int d = 0; d < LEVEL_DUCKS; d++)
         app->prev_duck[d] = DUCK_WAITING;
     app->prev_play = PLAY_RUNNING;
+    memset(app->prev_gate, 0, sizeof app->prev_gate);
     app->prev_dug = 0;
     app->last_dig_sound = -100;
     app->paused = 0;
@@ -368,6 +370,11 @@ static void sound_events(App *app)
                 audio_play(au, SFX_POISON, 0.6f);
         }
         app->prev_duck[d] = p->duck[d];
+    }
+    for (int k = 0; k < LEVEL_MAX_SWITCHES; k++) {
+        if (p->gate_open[k] && !app->prev_gate[k])
+            audio_play(au, SFX_GATE, 0.9f);
+        app->prev_gate[k] = p->gate_open[k];
     }
     if (p->state != app->prev_play) {
         if (p->state == PLAY_WON)

@@ -87,7 +87,7 @@ static int tag_of(char c)
     case MAP_ROCK: return TAG_ROCK;
     case MAP_DIRT: return TAG_DIRT;
     case MAP_PIPE: return TAG_PIPE;
-    default: return 0;
+    default: return LEVEL_GATE_OF(c) ? TAG_GATE + LEVEL_GATE_OF(c) - 1 : 0;
     }
 }
 
@@ -102,6 +102,7 @@ void play_free(Play *p)
     free(p->solid);
     free(p->pos);
     free(p->mat);
+    free(p->algae);
     memset(p, 0, sizeof *p);
 }
 
@@ -266,12 +267,52 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
     p->dirty_x1 = SIM_W - 1;
     p->dirty_y1 = SIM_H - 1;
     p->terrain_version = 1;
-    p->water_left = mpm_particles_count(p->world, MASK_WATER);
+    p->water_left = mpm_particles_count(p->world, lvl->count_algae ? MASK_WATER | MASK_POISON : MASK_WATER);
     for (int i = 0; i < lvl->spout_count; i++)
-        if (lvl->spouts[i].fluid == FLUID_WATER)
+        if (lvl->spouts[i].fluid == FLUID_WATER || lvl->count_algae)
             p->water_left += lvl->spouts[i].total;
     mpm_world_get_stats(p->world, &p->stats);
     p->stuck_frame = -1;
+    /* the algae as rectangles: runs of 'a' in a row, each merged into the
+     * rectangle that ends on the row above with the same columns */
+    if (lvl->count_algae > 0) {
+        p->algae = malloc(sizeof(float) * 4 * (size_t)lvl->count_algae);
+        if (!p->algae) {
+            snprintf(err, errlen, "out of memory");
+            play_free(p);
+            return -1;
+        }
+        for (int r = 0; r < LEVEL_H; r++) {
+            int before = p->algae_count; /* rectangles started on an earlier row */
+            for (int c = 0; c < LEVEL_W;) {
+                if (lvl->map[r][c] != MAP_ALGAE) {
+                    c++;
+                    continue;
+                }
+                int c1 = c;
+                while (c1 < LEVEL_W && lvl->map[r][c1] == MAP_ALGAE)
+                    c1++;
+                float x0 = play_to_mx((float)c), x1 = play_to_mx((float)c1), y0 = play_to_my((float)(r + 1));
+                int merged = 0;
+                for (int k = 0; k < before; k++) {
+                    float *a = p->algae + 4 * k;
+                    if (a[0] == x0 && a[2] == x1 && a[1] == play_to_my((float)r)) {
+                        a[1] = y0; /* grows down by one row */
+                        merged = 1;
+                        break;
+                    }
+                }
+                if (!merged) {
+                    float *a = p->algae + 4 * p->algae_count++;
+                    a[0] = x0;
+                    a[1] = y0;
+                    a[2] = x1;
+                    a[3] = play_to_my((float)r);
+                }
+                c = c1;
+            }
+        }
+    }
     refresh_fields(p); /* fields for the first frame's drawing */
     return 0;
 }
@@ -336,6 +377,10 @@ static void emit_spouts(Play *p)
         const LevelSpout *s = &L->spouts[i];
         if (t < s->start || p->spout_emitted[i] >= s->total)
             continue;
+        if (s->period > 0 && fmodf(t - s->start, s->period) >= s->on) {
+            p->spout_accum[i] = 0; /* a timed spout between its bursts */
+            continue;
+        }
         p->spout_accum[i] += s->rate * FRAME_DT;
         int n = (int)p->spout_accum[i];
         if (n <= 0)
@@ -454,15 +499,47 @@ int play_step(Play *p)
         }
     }
 
+    /* algae turn the poison in them into water */
+    if (p->algae_count > 0 && mpm_particles_count(p->world, MASK_POISON) > 0)
+        for (int k = 0; k < p->algae_count; k++) {
+            const float *a = p->algae + 4 * k;
+            int n = mpm_particles_convert_rect(p->world, a[0], a[1], a[2], a[3], MASK_POISON, MAT_WATER);
+            if (n > 0)
+                p->converted += n;
+        }
+    /* switches: enough water in the rectangle opens the gate for good */
+    for (int k = 0; k < L->switch_count; k++) {
+        const LevelSwitch *sw = &L->switches[k];
+        if (p->gate_open[k])
+            continue;
+        float x0 = play_to_mx((float)sw->x), x1 = play_to_mx((float)(sw->x + sw->w));
+        float y1 = play_to_my((float)sw->y), y0 = play_to_my((float)(sw->y + sw->h));
+        p->switch_water[k] = mpm_particles_count_in_rect(p->world, x0, y0, x1, y1, MASK_WATER);
+        if (p->switch_water[k] >= sw->need && p->state == PLAY_RUNNING) {
+            int n = mpm_solid_set_rect(p->world, 0, 0, SIM_W * SIM_DX, SIM_H * SIM_DX, 0, 1u << (TAG_GATE + k));
+            p->gate_open[k] = p->frame;
+            p->quiet_frames = 0;
+            if (n > 0) {
+                mpm_solid_get_map(p->world, p->solid, (size_t)SIM_W * SIM_H);
+                p->dirty_x0 = 0; /* redraw all the terrain: gates may be anywhere */
+                p->dirty_y0 = 0;
+                p->dirty_x1 = SIM_W - 1;
+                p->dirty_y1 = SIM_H - 1;
+                p->terrain_version++;
+            }
+        }
+    }
+
     refresh_fields(p);
     if (p->state == PLAY_RUNNING && mpm_particles_count(p->world, MASK_POISON) > 0)
         spread_poison(p);
 
+    /* water still to come; with algae, poison may yet become water */
     int to_come = 0;
     for (int i = 0; i < L->spout_count; i++)
-        if (L->spouts[i].fluid == FLUID_WATER)
+        if (L->spouts[i].fluid == FLUID_WATER || L->count_algae)
             to_come += L->spouts[i].total - p->spout_emitted[i];
-    p->water_left = mpm_particles_count(p->world, MASK_WATER) + to_come;
+    p->water_left = mpm_particles_count(p->world, L->count_algae ? MASK_WATER | MASK_POISON : MASK_WATER) + to_come;
     mpm_world_get_stats(p->world, &p->stats);
 
     if (p->state == PLAY_RUNNING) {

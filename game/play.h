@@ -42,8 +42,8 @@ enum { MAT_WATER = 0, MAT_SAND = 1, MAT_POISON = 2 };
 #define MASK_SAND (1u << MAT_SAND)
 #define MASK_POISON (1u << MAT_POISON)
 
-/* Solid tags. */
-enum { TAG_ROCK = 1, TAG_DIRT = 2, TAG_PIPE = 3 };
+/* Solid tags: gate k (1..LEVEL_MAX_SWITCHES) is TAG_GATE + k - 1. */
+enum { TAG_ROCK = 1, TAG_DIRT = 2, TAG_PIPE = 3, TAG_GATE = 4 };
 
 #define DUCK_RADIUS 1.6f /* level cells */
 #define PLAY_STUCK_FRAMES 150               /* 2.5 s of nothing happening */
@@ -67,8 +67,14 @@ typedef struct Play {
     DuckState duck[LEVEL_DUCKS];
     int duck_frame[LEVEL_DUCKS]; /* frame the duck was collected or poisoned */
     int spout_emitted[LEVEL_MAX_SPOUTS];
+    int switch_water[LEVEL_MAX_SWITCHES]; /* water in each switch's rectangle, last frame */
+    int gate_open[LEVEL_MAX_SWITCHES];    /* frame the gate opened, 0 while closed */
+    int converted;           /* poison particles the algae turned into water */
+    float *algae;            /* algae rectangles, metres: x0 y0 x1 y1 each */
+    int algae_count;
     float spout_accum[LEVEL_MAX_SPOUTS];
-    int water_left;          /* water particles in the world + still to come from spouts */
+    int water_left;          /* water particles in the world + still to come from spouts (with
+                              * algae in the level, poison counts as water here) */
     int quiet_frames;        /* frames since water last entered the pipe, a spout poured, the
                               * player dug or the fluids moved faster than PLAY_STILL_SPEED */
     int stuck;               /* running, quiet for PLAY_STUCK_FRAMES, and the player has dug (or

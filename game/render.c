@@ -164,16 +164,17 @@ static int cls_of(const uint8_t *solid, int gx, int gy)
     int t = solid[(size_t)gy * SIM_W + gx];
     if (t == TAG_DIRT) return 2;
     if (t == TAG_PIPE) return 3;
+    if (t >= TAG_GATE && t < TAG_GATE + LEVEL_MAX_SWITCHES) return 4;
     return t ? 1 : 0; /* rock, border and unknown tags draw as rock */
 }
 
 /* Bilinear weights of the three solid classes at field pixel (px, py) + offset. */
-static void solid_sample(const uint8_t *solid, float X, float Y, float v[4])
+static void solid_sample(const uint8_t *solid, float X, float Y, float v[5])
 {
     float u = X - 0.5f, w = Y - 0.5f;
     int i0 = (int)floorf(u), j0 = (int)floorf(w);
     float fx = u - i0, fy = w - j0;
-    v[0] = v[1] = v[2] = v[3] = 0;
+    v[0] = v[1] = v[2] = v[3] = v[4] = 0;
     float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
     v[cls_of(solid, i0, j0)] += wt[0];
     v[cls_of(solid, i0 + 1, j0)] += wt[1];
@@ -181,19 +182,24 @@ static void solid_sample(const uint8_t *solid, float X, float Y, float v[4])
     v[cls_of(solid, i0 + 1, j0 + 1)] += wt[3];
 }
 
-static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, int x1, int y1)
+static void terrain_region(Renderer *r, const Level *L, const uint8_t *solid, int x0, int y0, int x1, int y1)
 {
 #pragma omp parallel for schedule(static)
     for (int py = y0; py < y1; py++)
         for (int px = x0; px < x1; px++) {
             size_t i = (size_t)py * FIELD_W + px;
             float X = (px + 0.5f) / PX_PER_CELL, Y = SIM_H - (py + 0.5f) / PX_PER_CELL;
-            float v[4];
+            float v[5];
             solid_sample(solid, X, Y, v);
-            float s = v[1] + v[2] + v[3];
+            float s = v[1] + v[2] + v[3] + v[4];
             if (s >= 0.5f) {
-                int m = v[1] >= v[2] && v[1] >= v[3] ? 1 : v[2] >= v[3] ? 2 : 3;
+                int m = 1;
+                for (int k = 2; k <= 4; k++)
+                    if (v[k] > v[m])
+                        m = k;
                 uint32_t base = m == 1 ? r->tex_rock[i] : m == 2 ? r->tex_dirt[i] : r->tex_pipe[i];
+                if (m == 4) /* a gate: yellow and black striped steel */
+                    base = ((px + py) / 7) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);
                 if (m == 3) {
                     /* a round metal pipe: shade across its run of pipe cells, with joints */
                     int gx = px / PX_PER_CELL, gy = (int)Y;
@@ -210,20 +216,29 @@ static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, in
                         sh *= 0.7f;  /* joint */
                     base = color_scale(RGB(96, 150, 128), (int)(sh * 256));
                 }
-                float up[4], dn[4];
+                float up[5], dn[5];
                 solid_sample(solid, X, Y + 3.0f / PX_PER_CELL, up);
                 solid_sample(solid, X, Y - 3.0f / PX_PER_CELL, dn);
-                if (up[1] + up[2] + up[3] < 0.5f) /* lit top surface */
+                if (up[1] + up[2] + up[3] + up[4] < 0.5f) /* lit top surface */
                     base = m == 2 ? mixf(base, RGB(196, 150, 96), 0.55f) : color_scale(base, 320);
-                else if (dn[1] + dn[2] + dn[3] < 0.5f) /* shaded underside */
+                else if (dn[1] + dn[2] + dn[3] + dn[4] < 0.5f) /* shaded underside */
                     base = color_scale(base, 190);
                 if (s < 0.58f)
-                    base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : RGB(30, 56, 48);
+                    base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : m == 3 ? RGB(30, 56, 48)
+                                                                                : RGB(60, 50, 20);
                 r->terrain[i] = base;
                 r->open[i] = 0;
             } else {
                 /* background, darkened next to terrain (ambient occlusion) */
-                r->terrain[i] = color_scale(r->tex_bg[i], 256 - (int)(s * 200));
+                uint32_t bg = color_scale(r->tex_bg[i], 256 - (int)(s * 200));
+                int mr = py / (CELLS_PER_CHAR * PX_PER_CELL), mc = px / (CELLS_PER_CHAR * PX_PER_CELL);
+                if (L && L->map[mr][mc] == MAP_ALGAE) {
+                    /* algae: green strands swaying up from the cell */
+                    float sway = sinf(py * 0.35f + (px / 4) * 1.7f);
+                    int strand = ((px + (int)(2 * sway)) % 5) == 0;
+                    bg = strand ? RGB(70, 170, 80) : color_mix(bg, RGB(30, 90, 40), 110);
+                }
+                r->terrain[i] = bg;
                 r->open[i] = 1;
             }
         }
@@ -232,7 +247,7 @@ static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, in
 static void update_terrain(Renderer *r, Play *p)
 {
     if (r->terrain_for != p) {
-        terrain_region(r, p->solid, 0, 0, FIELD_W, FIELD_H);
+        terrain_region(r, p->lvl, p->solid, 0, 0, FIELD_W, FIELD_H);
         r->terrain_for = p;
         r->terrain_version = p->terrain_version;
         p->dirty_x0 = 1;
@@ -248,7 +263,7 @@ static void update_terrain(Renderer *r, Play *p)
         if (y0 < 0) y0 = 0;
         if (x1 > FIELD_W) x1 = FIELD_W;
         if (y1 > FIELD_H) y1 = FIELD_H;
-        terrain_region(r, p->solid, x0, y0, x1, y1);
+        terrain_region(r, p->lvl, p->solid, x0, y0, x1, y1);
     }
     p->dirty_x0 = 1;
     p->dirty_x1 = 0;
@@ -437,9 +452,45 @@ static void draw_spouts(Renderer *r, const Play *p)
         /* nozzle: a steel disc pointing the way the fluid comes out */
         canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 8, RGB(60, 90, 80), 256);
         canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 6, RGB(150, 196, 176), 256);
-        int done = p->spout_emitted[i] >= s->total;
+        float t = p->frame * FRAME_DT;
+        /* spent, not started yet, or a timed spout between bursts: a dark core */
+        int done = p->spout_emitted[i] >= s->total || t < s->start ||
+                   (s->period > 0 && fmodf(t - s->start, s->period) >= s->on);
         uint32_t core = s->fluid == FLUID_POISON ? RGB(150, 50, 180) : RGB(40, 120, 220);
         canvas_disc(&r->c, cx - ux * 2, cy - uy * 2, 3.5f, done ? RGB(40, 40, 40) : core, 256);
+    }
+}
+
+/* Switches: a frame around the rectangle that fills with a gauge of the
+ * water in it, and a light that turns green when its gate is open. */
+static void draw_switches(Renderer *r, const Play *p)
+{
+    const Level *L = p->lvl;
+    for (int k = 0; k < L->switch_count; k++) {
+        const LevelSwitch *sw = &L->switches[k];
+        int x = fx_of((float)sw->x), y = fy_of((float)sw->y);
+        int w = sw->w * CELLS_PER_CHAR * PX_PER_CELL, h = sw->h * CELLS_PER_CHAR * PX_PER_CELL;
+        int open = p->gate_open[k] != 0;
+        uint32_t col = open ? RGB(120, 230, 120) : RGB(230, 184, 40);
+        for (int i = 0; i < w; i += 8) { /* dashed frame */
+            canvas_blend(&r->c, x + i, y, 4, 2, col, 200);
+            canvas_blend(&r->c, x + i, y + h - 2, 4, 2, col, 200);
+        }
+        for (int j = 0; j < h; j += 8) {
+            canvas_blend(&r->c, x, y + j, 2, 4, col, 200);
+            canvas_blend(&r->c, x + w - 2, y + j, 2, 4, col, 200);
+        }
+        /* gauge and light above the frame */
+        int gw = w < 40 ? 40 : w, gx = x + (w - gw) / 2, gy = y - 12;
+        float f = open ? 1.0f : (float)p->switch_water[k] / sw->need;
+        if (f > 1)
+            f = 1;
+        canvas_fill(&r->c, gx - 1, gy - 1, gw + 2, 6, RGB(20, 20, 30));
+        canvas_fill(&r->c, gx, gy, (int)(gw * f), 4, open ? RGB(120, 230, 120) : RGB(90, 190, 255));
+        canvas_disc(&r->c, (float)gx - 8, (float)gy + 2, 4, open ? RGB(120, 230, 120) : RGB(200, 60, 50), 256);
+        char buf[8];
+        snprintf(buf, sizeof buf, "%d", k + 1);
+        canvas_text_shadow(&r->c, gx + gw + 4, gy - 2, 1, col, buf);
     }
 }
 
@@ -960,6 +1011,7 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
     draw_sand_grains(r, p);
     draw_inlet(r, p);
     draw_spouts(r, p);
+    draw_switches(r, p);
     draw_ducks(r, p);
     if (h->cursor && p->state == PLAY_RUNNING) {
         float cx = h->cursor_x * CELLS_PER_CHAR * PX_PER_CELL, cy = h->cursor_y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;

@@ -156,6 +156,28 @@ static int make_click(SfxSound *d)
     return 0;
 }
 
+/* A gate: a metal clank (inharmonic partials with fast decays) and a rumble
+ * as it slides away. */
+static int make_gate(SfxSound *d)
+{
+    if (alloc_sound(d, 0.6f))
+        return -1;
+    static const float f[] = {220.0f, 347.0f, 523.0f, 811.0f};
+    Noise g = {0xFEEDu};
+    float lp = 0;
+    for (int i = 0; i < d->n; i++) {
+        float t = (float)i / SFX_RATE, y = 0;
+        for (int k = 0; k < 4; k++)
+            y += sinf(2 * PI * f[k] * t) * expf(-t * (8.0f + 6.0f * k)) / (1 + k);
+        lp += 0.03f * (noise(&g) - lp);
+        y += 2.0f * lp * sinf(PI * t / 0.6f);
+        d->s[i] = y;
+    }
+    normalise(d, 0.6f);
+    fade_ends(d, 0.003f);
+    return 0;
+}
+
 /* A seamless loop of running water: brown-ish noise with bubbles (short blips
  * of rising pitch) between lo and hi Hz, `per_s` of them per second. The last
  * tenth of a second is cross-faded into the start. */
@@ -215,6 +237,7 @@ int sfx_bank_make(SfxBank *b)
     rc |= make_tune(&b->sound[SFX_LOSE], lose_f, lose_d, 4, 0.25f);
     rc |= make_poison(&b->sound[SFX_POISON]);
     rc |= make_click(&b->sound[SFX_CLICK]);
+    rc |= make_gate(&b->sound[SFX_GATE]);
     rc |= make_water_loop(&b->loop[SFX_LOOP_WATER], 1.6f, 500.0f, 1400.0f, 14.0f, 0.25f, 0xBADC0DEu);
     rc |= make_water_loop(&b->loop[SFX_LOOP_PIPE], 1.2f, 140.0f, 420.0f, 22.0f, 0.5f, 0xC0FFEEu);
     if (rc) {

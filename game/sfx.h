@@ -24,6 +24,7 @@ typedef enum {
     SFX_LOSE,    /* not enough water left */
     SFX_POISON,  /* poison in the pipe or on a duck */
     SFX_CLICK,   /* a button or menu choice */
+    SFX_GATE,    /* a gate opens */
     SFX_COUNT
 } SfxId;
 

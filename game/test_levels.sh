@@ -1,6 +1,8 @@
 #!/bin/sh
 # TaiCro level tests: every level must be WON by replaying its reference solution
-# (levels/NN.solution) and must NOT be won when nobody digs (negative control).
+# (levels/NN.solution) and must NOT be won when nobody digs (negative control);
+# a level's NN.naive replay (the obvious straight dig), where there is one, must
+# not collect all three ducks.
 # Usage: game/test_levels.sh path/to/taicro levels-dir
 # Runs one single-threaded headless game per CPU at a time (OMP_NUM_THREADS=1):
 # on a busy 2-core machine that beats two OpenMP threads per game.
@@ -20,6 +22,14 @@ run_one() { # kind level-file
         rc=$?
         if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
         echo "$st $base solution (exit $rc, must be 0): $(tail -n 1 "$OUT/$base.$kind.log")" > "$OUT/$base.$kind"
+    elif [ "$kind" = naive ]; then
+        OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" --replay "$DIR/$base.naive" \
+            > "$OUT/$base.$kind.log" 2>&1
+        rc=$?
+        # exit 0 (won) or 1 (not won) both do, but not with 3 ducks; 2 is an error
+        if [ $rc -le 1 ] && grep -q "^level .* ducks [0-2]/3" "$OUT/$base.$kind.log"; then st=ok; else st=FAIL; fi
+        echo "$st $base naive dig (exit $rc, fewer than 3 ducks): $(grep '^level' "$OUT/$base.$kind.log")" \
+            > "$OUT/$base.$kind.none"
     else
         OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" > "$OUT/$base.$kind.log" 2>&1
         rc=$?
@@ -34,7 +44,9 @@ n=0
 for lvl in "$DIR"/*.level; do
     [ -f "$lvl" ] || continue
     n=$((n + 1))
-    for kind in solution none; do
+    kinds="solution none"
+    [ -f "$DIR/$(basename "$lvl" .level).naive" ] && kinds="$kinds naive"
+    for kind in $kinds; do
         run_one "$kind" "$lvl" &
         while [ "$(jobs -p | wc -l)" -ge "$JOBS" ]; do sleep 0.2; done
     done

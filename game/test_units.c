@@ -133,7 +133,7 @@ static void test_level_valid(void)
     CHECK(L.map[5][35] == ' ', "trailing blanks padded");
     CHECK(level_water_available(&L) == 6 * 16 * LEVEL_PARTICLES_PER_CHAR + 50, "water available %ld",
           level_water_available(&L));
-    CHECK(L.duck_need == 40 && L.brush == 2.5f, "defaults");
+    CHECK(L.duck_need == 40 && L.brush == 2.5f && L.spouts[0].period == 0 && L.switch_count == 0, "defaults");
     free(t);
 
     /* CRLF line ends are accepted */
@@ -194,10 +194,58 @@ static void test_level_errors(void)
     expect_error(t, 7, 6, "unexpected 'now'");
     free(t);
 
+    /* mechanisms: switches and their gates, timed spouts, algae */
+    {
+        Level L;
+        char err[512];
+        t = make_level(WITH("switch: 20 28 4 2 30"), 28, 30, '1', LEVEL_H);
+        CHECK(parse(t, &L, err, sizeof err) == 0 && L.switch_count == 1 && L.switches[0].x == 20 &&
+                  L.switches[0].need == 30 && L.count_gate[1] == 1 && level_is_solid_char('1'),
+              "a switch and its gate: %s", err);
+        free(t);
+        t = make_level(WITH("spout: 30 5 5 0 100 50 water 1 4 1.5"), 30, 30, 'a', LEVEL_H);
+        CHECK(parse(t, &L, err, sizeof err) == 0 && L.spout_count == 1 && L.spouts[0].period == 4.0f &&
+                  L.spouts[0].on == 1.5f && L.spouts[0].start == 1.0f && L.count_algae == 1,
+              "a timed spout and algae: %s", err);
+        free(t);
+    }
+    t = make_level(WITH("switch: 20 28 4 2 30"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 1, "switch 1 opens gate '1', but the map has no '1' cells");
+    free(t);
+    t = make_level(WITH("switch: 2 2 4 2 30"), 28, 30, '1', LEVEL_H);
+    expect_error(t, 7, 1, "switch 1 covers solid map cell (2, 2) '.'");
+    free(t);
+    t = make_level(WITH("switch: 94 28 4 2 30"), 28, 30, '1', LEVEL_H);
+    expect_error(t, 7, 1, "does not fit");
+    free(t);
+    t = make_level(WITH("switch: 20 28 4 2 99999"), 28, 30, '1', LEVEL_H);
+    expect_error(t, 7, 1, "switch 1 needs 99999 water particles");
+    free(t);
+    t = make_level(WITH("switch: 20 28 4 2 2.5"), 28, 30, '1', LEVEL_H);
+    expect_error(t, 7, 19, "whole number");
+    free(t);
+    t = make_level(WITH("switch: 20 28 4 2 30\nswitch: 20 28 4 2 30\nswitch: 20 28 4 2 30\nswitch: 20 28 4 2 30\n"
+                        "switch: 20 28 4 2 30"),
+                   28, 30, '1', LEVEL_H);
+    expect_error(t, 11, 1, "more than 4 switches");
+    free(t);
+    t = make_level(WITH("spout: 30 5 5 0 100 50 water 0 2 3"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 32, "on time 3 is longer than its period 2");
+    free(t);
+    t = make_level(WITH("spout: 30 5 5 0 100 50 water 1 4"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 33, "expected spout on time, found end of line");
+    free(t);
+    t = make_level(WITH("spout: 30 5 5 0 100 50 water 1 0 0"), -1, 0, 0, LEVEL_H);
+    expect_error(t, 7, 32, "spout period 0 is out of range");
+    free(t);
+
     /* map errors: map rows start on line 8 ("map:" is line 7) */
     snprintf(hdr, sizeof hdr, "%smap:\n", base);
     t = make_level(hdr, 10, 33, 'X', LEVEL_H);
     expect_error(t, 8 + 10, 34, "unknown map character 'X'");
+    free(t);
+    t = make_level(hdr, 20, 10, '2', LEVEL_H);
+    expect_error(t, 8 + 20, 11, "gate '2' has no switch");
     free(t);
     t = make_level(hdr, 3, 3, '\t', LEVEL_H);
     expect_error(t, 8 + 3, 4, "tab in the map");
@@ -639,7 +687,7 @@ static void test_sounds(void)
 {
     SfxBank b, b2;
     CHECK(sfx_bank_make(&b) == 0, "sfx_bank_make failed");
-    static const char *names[SFX_COUNT] = {"dig", "squeak", "win", "lose", "poison", "click"};
+    static const char *names[SFX_COUNT] = {"dig", "squeak", "win", "lose", "poison", "click", "gate"};
     for (int i = 0; i < SFX_COUNT + SFX_LOOP_COUNT; i++) {
         const SfxSound *d = i < SFX_COUNT ? &b.sound[i] : &b.loop[i - SFX_COUNT];
         const char *name = i < SFX_COUNT ? names[i] : i == SFX_COUNT ? "water loop" : "pipe loop";
