@@ -845,8 +845,10 @@ static int run_window(App *app)
     else
         audio_open(&app->audio); /* no device: silent, not an error */
     audio_settings(&app->audio, app->prog.volume, app->prog.muted);
-    if (!o->quiet)
+    if (!o->quiet) {
         printf("%s\n", app->audio.status);
+        fflush(stdout);
+    }
     SDL_Texture *tex = SDL_CreateTexture(ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, WIN_W, WIN_H);
     if (!tex) {
         fprintf(stderr, "taicro: cannot create a texture: %s\n", SDL_GetError());
@@ -1069,7 +1071,8 @@ static int run_window(App *app)
     return rc;
 }
 
-/* --check: every level loads, every level has a solution that parses. */
+/* --check: every level loads, every level has a solution that parses (a
+ * missing one is a warning), and its .naive replay, if any, parses. */
 static int run_check(App *app, const char *dir)
 {
     int errors = load_levels(app, dir, 0), warnings = 0;
@@ -1094,6 +1097,19 @@ static int run_check(App *app, const char *dir)
             errors++;
         }
         script_free(&s);
+        /* the straight dig, where there is one, must parse too */
+        if (dot)
+            strcpy(dot, ".naive");
+        sf = fopen(sol, "r");
+        if (sf) {
+            fclose(sf);
+            Script nv = {0};
+            if (script_load(sol, &nv, err, sizeof err) != 0) {
+                fprintf(stderr, "%s\n", err);
+                errors++;
+            }
+            script_free(&nv);
+        }
         if (!app->opt.quiet)
             printf("%2d %-28s goal %5d, water %6ld, sand %5d, poison %4d, spouts %d\n", i + 1, app->levels[i].name,
                    app->levels[i].goal, level_water_available(&app->levels[i]),
@@ -1136,12 +1152,15 @@ int main(int argc, char **argv)
             if (!app.can_save)
                 fprintf(stderr, "taicro: warning: the progress file %s is damaged (%s); using what could be read\n",
                         app.prog_path, why);
-            else if (progress_keep_aside(app.prog_path, aside, sizeof aside) == 0)
+            else if (progress_keep_aside(app.prog_path, aside, sizeof aside) == 0) {
                 fprintf(stderr,
                         "taicro: warning: the progress file %s is damaged (%s); kept it as %s and carried on with "
                         "what could be read\n",
                         app.prog_path, why, aside);
-            else {
+                /* what could be read is saved at once, in a clean file */
+                if (progress_save(&app.prog, app.prog_path) != 0)
+                    fprintf(stderr, "taicro: cannot save progress to %s\n", app.prog_path);
+            } else {
                 fprintf(stderr,
                         "taicro: warning: the progress file %s is damaged (%s) and cannot be moved aside; progress "
                         "will not be saved, so that it is not overwritten\n",

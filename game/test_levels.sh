@@ -96,6 +96,32 @@ done
     if [ $rc -eq 0 ] && grep -q '^audio: off' "$OUT/noaudio.log" && [ ! -e "$OUT/none.raw" ]; then st=ok; else st=FAIL; fi
     echo "$st --no-audio opens no device (exit $rc): $(grep '^audio' "$OUT/noaudio.log")" >> "$OUT/zz-sound.none"
 ) &
+# The progress file in a window: a damaged one is renamed aside with a warning
+# and what could be read of it saved again, cleanly; a locked level is refused,
+# and --unlock-all plays it.
+(
+    P="$OUT/prog"
+    mkdir -p "$P/taicro"
+    printf 'unlocked 2\nbest 1 3\nthis is not progress\n' > "$P/taicro/progress.txt"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 2 --frames 5 \
+        --no-audio > "$OUT/damaged.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q 'is damaged (line 3: not a progress line); kept it as' "$OUT/damaged.log" &&
+        [ -f "$P/taicro/progress.txt.damaged" ] && grep -q '^unlocked 2$' "$P/taicro/progress.txt" &&
+        ! grep -q 'not progress' "$P/taicro/progress.txt"; then st=ok; else st=FAIL; fi
+    echo "$st damaged progress file kept aside (exit $rc): $(grep -o 'kept it as [^ ]*' "$OUT/damaged.log")" \
+        > "$OUT/zz-progress.none"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
+        --no-audio > "$OUT/locked.log" 2>&1
+    rc=$?
+    if [ $rc -eq 2 ] && grep -q 'level 3 is locked: win level 2 first' "$OUT/locked.log"; then st=ok; else st=FAIL; fi
+    echo "$st --level 3 with 2 levels unlocked is refused (exit $rc, must be 2)" >> "$OUT/zz-progress.none"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
+        --no-audio --unlock-all > "$OUT/unlocked.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
+    echo "$st --level 3 --unlock-all plays (exit $rc, must be 0)" >> "$OUT/zz-progress.none"
+) &
 wait
 if grep -q '^stuck prompt' "$OUT/01.solution.log"; then st=FAIL; else st=ok; fi
 echo "$st 01 no stuck prompt while the solution wins" >> "$OUT/zz-stuck.none"

@@ -465,6 +465,14 @@ static void test_shipped_levels(const char *dir)
         CHECK(rc == 0, "%s", err);
         CHECK(rc != 0 || s.count >= 2, "%s has no strokes", sol);
         script_free(&s);
+        strcpy(strrchr(sol, '.'), ".naive");
+        FILE *nf = fopen(sol, "r");
+        if (nf) {
+            fclose(nf);
+            rc = script_load(sol, &s, err, sizeof err);
+            CHECK(rc == 0 && s.count >= 2, "%s: %s", sol, rc ? err : "no strokes");
+            script_free(&s);
+        }
         free(names[i]);
     }
     CHECK(particles_max >= 30000, "largest level starts with %d particles, want >= 30000", particles_max);
