@@ -1050,6 +1050,8 @@ static MenuLayout menu_layout(int count)
     m.tw = tw;
     m.th = th;
     m.row_h = th + 40;
+    if (avail > rows * m.row_h)
+        m.y0 += (avail - rows * m.row_h) / 2; /* centred in the room left */
     m.x0 = (WIN_W - (m.cols * m.tw + (m.cols - 1) * m.gap_x)) / 2;
     return m;
 }
@@ -1075,7 +1077,11 @@ static uint32_t map_color(char ch, int x, int y)
     case MAP_SAND: return RGB(226 + n / 2, 186 + n, 110);
     case MAP_WATER: return RGB(50, 140 + n, 240);
     case MAP_POISON: return RGB(160, 60, 200);
-    default: return RGB(48 + n / 2, 34, 34);
+    case MAP_ALGAE: return RGB(60, 150, 70);
+    default:
+        if (LEVEL_GATE_OF(ch))
+            return (x + y) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);
+        return RGB(48 + n / 2, 34, 34);
     }
 }
 
