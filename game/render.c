@@ -488,7 +488,7 @@ static void draw_switches(Renderer *r, const Play *p)
         canvas_fill(&r->c, gx - 1, gy - 1, gw + 2, 6, RGB(20, 20, 30));
         canvas_fill(&r->c, gx, gy, (int)(gw * f), 4, open ? RGB(120, 230, 120) : RGB(90, 190, 255));
         canvas_disc(&r->c, (float)gx - 8, (float)gy + 2, 4, open ? RGB(120, 230, 120) : RGB(200, 60, 50), 256);
-        char buf[8];
+        char buf[16];
         snprintf(buf, sizeof buf, "%d", k + 1);
         canvas_text_shadow(&r->c, gx + gw + 4, gy - 2, 1, col, buf);
     }
