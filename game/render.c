@@ -789,42 +789,69 @@ static void pipe_end(const Level *L, int *x0, int *x1)
 
 typedef enum { CROC_WAITING, CROC_HAPPY, CROC_UPSET, CROC_SAD } CrocMood;
 
-/* The croc's head (the sprite's top seven rows) at scale s, in a mood. */
-static void draw_croc_head(Canvas *c, int x, int y, int s, CrocMood mood, int anim, int look)
+/* The croc in its tub, in profile and facing f (+1 right, -1 left, towards
+ * the pipe): its back and tail in the water, the head with eyes on top and a
+ * long snout above the rim (y_rim), in a mood. cx: the middle of its body. */
+static void draw_croc_side(Canvas *c, int cx, int y_rim, int f, CrocMood mood, int frame, int bob)
 {
-    int blink = mood == CROC_WAITING && (anim % 180) < 6;
-    for (int j = 0; j < 7; j++)
-        for (int i = 0; i < 24; i++) {
-            char ch = croc_sprite[j][i];
-            uint32_t col;
-            switch (ch) {
-            case 'g': col = RGB(40, 120, 60); break;
-            case 'G': col = RGB(80, 180, 90); break;
-            case 'w': col = RGB(250, 250, 240); break;
-            case 'k': col = RGB(20, 20, 20); break;
-            default: continue;
-            }
-            if (mood == CROC_UPSET && (ch == 'g' || ch == 'G'))
-                col = ch == 'g' ? RGB(96, 70, 120) : RGB(150, 110, 170); /* poisoned: purple */
-            if (j <= 2 && (ch == 'k' || ch == 'w') && (blink || mood == CROC_HAPPY)) {
-                /* closed eyes: a happy arc, or a blink */
-                col = j == 1 ? RGB(20, 20, 20) : RGB(40, 120, 60);
-                if (j == 0)
-                    continue;
-            }
-            int dx = (j == 1 && ch == 'k' && !blink && mood != CROC_HAPPY) ? look : 0;
-            canvas_fill(c, x + i * s + dx, y + j * s, s, s, col);
+    uint32_t skin = mood == CROC_UPSET ? RGB(140, 100, 170) : RGB(70, 160, 80);
+    uint32_t dark = mood == CROC_UPSET ? RGB(90, 60, 120) : RGB(36, 104, 52);
+    uint32_t belly = mood == CROC_UPSET ? RGB(200, 170, 210) : RGB(190, 220, 140);
+    uint32_t ink = RGB(20, 24, 20);
+    int y = y_rim + bob;
+    /* back and tail, mostly under the water */
+    for (int k = 0; k < 9; k++)
+        canvas_disc(c, (float)(cx - f * (k * 9 - 10)), (float)(y + 14 + k), 16.0f - k * 1.3f, skin, 256);
+    for (int k = 0; k < 6; k++) /* ridges */
+        canvas_disc(c, (float)(cx - f * (k * 11)), (float)(y + 1 + k), 3.0f, dark, 256);
+    /* head and snout */
+    int hx = cx + f * 26, hy = y - 4;
+    canvas_disc(c, (float)hx, (float)hy, 17, skin, 256);
+    int sx0 = f > 0 ? hx : hx - 56, sx1 = f > 0 ? hx + 56 : hx;
+    int happy = mood == CROC_HAPPY;
+    int jaw = happy ? 9 + (int)(3 * sinf(frame * 0.3f)) : 0; /* an open, grinning mouth */
+    canvas_fill(c, sx0, hy - 8, sx1 - sx0, 14, skin);                  /* upper jaw */
+    canvas_disc(c, (float)(hx + f * 56), (float)(hy - 1), 7.5f, skin, 256);
+    canvas_disc(c, (float)(hx + f * 54), (float)(hy - 8), 2.2f, ink, 256); /* nostril */
+    if (jaw) {
+        canvas_fill(c, sx0 + 6, hy + 6, sx1 - sx0 - 6, jaw, RGB(200, 70, 90)); /* mouth */
+        canvas_fill(c, sx0, hy + 6 + jaw, sx1 - sx0, 6, belly);                /* lower jaw */
+    }
+    canvas_fill(c, sx0 + (f > 0 ? 6 : 0), hy + 5, sx1 - sx0 - 6, 2, ink); /* the line of the mouth */
+    for (int t = 0; t < 6; t++) { /* teeth */
+        int tx = hx + f * (12 + t * 8);
+        canvas_fill(c, tx - 1, hy + 7, 3, 3, RGB(250, 250, 240));
+        if (jaw)
+            canvas_fill(c, tx - 1, hy + 3 + jaw, 3, 3, RGB(250, 250, 240));
+    }
+    /* eyes on top of the head */
+    for (int e = 0; e < 2; e++) {
+        float ex = (float)(hx - f * 8 + f * e * 14), ey = (float)(hy - 17 - e);
+        canvas_disc(c, ex, ey, 8, skin, 256);
+        if (happy) { /* closed, smiling: ^ ^ */
+            for (int k = -4; k <= 4; k++)
+                canvas_fill(c, (int)ex + k, (int)ey - 2 + (k < 0 ? -k : k) / 2, 2, 2, ink);
+            continue;
         }
-    if (mood == CROC_SAD || mood == CROC_UPSET) /* brows */
-        for (int e = 0; e < 2; e++) {
-            int ex = x + (3 + e * 6) * s;
-            for (int k = 0; k < 4; k++)
-                canvas_fill(c, ex + k * s / 2, y - s - (e ? k : 3 - k) * s / 3, s / 2 + 1, s / 2, RGB(20, 20, 20));
+        canvas_disc(c, ex, ey, 5.5f, RGB(250, 250, 240), 256);
+        int blink = mood == CROC_WAITING && frame % 180 < 6;
+        if (blink) {
+            canvas_disc(c, ex, ey, 5.5f, skin, 256);
+            canvas_fill(c, (int)ex - 5, (int)ey, 10, 2, ink);
+            continue;
         }
+        canvas_disc(c, ex + f * 2.0f, ey - 1, 2.6f, ink, 256); /* looking at the pipe */
+        if (mood == CROC_SAD || mood == CROC_UPSET) {          /* heavy lids, brows */
+            canvas_fill(c, (int)ex - 6, (int)ey - 6, 12, 4, skin);
+            for (int k = 0; k < 5; k++)
+                canvas_fill(c, (int)ex - 5 + k * 2, (int)ey - 9 + (mood == CROC_UPSET ? (e ? 4 - k : k) : k / 2) / 2,
+                            3, 2, ink);
+        }
+    }
+    if (mood == CROC_SAD) /* a tear */
+        canvas_disc(c, (float)(hx - f * 2), (float)(hy - 8 + (frame / 3) % 14), 2.0f, RGB(150, 210, 255), 230);
 }
 
-/* A speech bubble; x is its left edge, or its right edge + 200 - w when it
- * grows to the left (a bubble is at most 200 px wide here). */
 static void say(Canvas *c, int x, int y, const char *msg, uint32_t fill, int left)
 {
     int w = canvas_text_width(msg, 2) + 20;
@@ -907,10 +934,8 @@ static void draw_bath(Renderer *r, const Play *p)
     int croc_y = ty - 5 * croc_s + bob; /* eyes and snout above the rim */
     if (croc_y < spout_y + 4)
         croc_y = spout_y + 4;
-    int look = pcx < croc_x + croc_w / 2 ? -croc_s / 2 : croc_s / 2; /* eyes on the pipe */
-    canvas_fill(c, croc_x + croc_s, croc_y + 7 * croc_s, croc_w - 2 * croc_s, ty + th - croc_y - 7 * croc_s - 4,
-                mood == CROC_UPSET ? RGB(96, 70, 120) : RGB(40, 120, 60));
-    draw_croc_head(c, croc_x, croc_y, croc_s, mood, p->frame + 40, look);
+    int facing = pcx < croc_x + croc_w / 2 ? -1 : 1; /* towards the pipe */
+    draw_croc_side(c, croc_x + croc_w / 2 - facing * 16, ty - 2, facing, mood, p->frame + 40, bob);
 
     /* water: the level the pipe has delivered, rising smoothly */
     float goal = (float)L->goal;
