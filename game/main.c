@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "audio.h"
 #include "image.h"
 #include "level.h"
 #include "play.h"
@@ -33,7 +34,7 @@ typedef struct Options {
     const char *progress;
     const char *inject;     /* drive the window's mouse from a script (tests) */
     int threads;
-    int headless, stats, menu, check, no_save, quiet;
+    int headless, stats, menu, end_screen, check, no_save, quiet, unlock_all, no_audio;
     long frames;            /* 0 = unlimited in a window, 3600 headless */
 } Options;
 
@@ -53,6 +54,19 @@ typedef struct App {
     int have_play;
     Renderer rend;
     int in_menu, sel, hover;
+    int in_end;             /* the end-of-game screen */
+    char note[120];         /* menu message (a locked level was chosen) */
+    double note_until;      /* ms (now_ms) when it goes away */
+    int debug;              /* F3: fps, particles, substeps */
+    int opened;             /* the current level's win unlocked the next one */
+    Audio audio;            /* closed (silent) headless, with --no-audio or with no device */
+    int sound_note;         /* frames left to show the sound settings in the HUD */
+    DuckState prev_duck[LEVEL_DUCKS]; /* for the sounds: what changed this frame */
+    PlayState prev_play;
+    int prev_gate[LEVEL_MAX_SWITCHES];
+    long prev_dug;
+    int last_dig_sound;     /* frame of the last dig sound */
+    int wmx, wmy;           /* mouse, window pixels (-1: outside) */
     int paused;
     int mouse_down, mouse_in, moved;
     float mx, my;           /* brush, level cells */
@@ -89,16 +103,21 @@ static void usage(FILE *f)
             "  --frames N          stop after N frames (headless default 3600)\n"
             "  --screenshot FILE   write the last frame as PNG (or .bmp, .ppm)\n"
             "  --menu              start at / screenshot the level menu\n"
+            "  --end-screen        screenshot the end-of-game screen (with --headless)\n"
+            "  --unlock-all        every level may be played (winning one out of order unlocks\n"
+            "                      nothing); headless runs without --progress always may\n"
             "  --stats             print the frame-time split (simulation ms, drawing ms)\n"
             "  --progress FILE     progress file (default $XDG_DATA_HOME/taicro/progress.txt)\n"
             "  --threads N         OpenMP threads for simulation and drawing (0 = all cores)\n"
             "  --inject FILE       window mode: feed a dig script in as mouse events (a test of\n"
             "                      the input path; exit 0 if the level is won)\n"
             "  --no-save           do not write progress\n"
+            "  --no-audio          no sound (headless runs never open an audio device)\n"
             "  --check             load every level and solution, report errors, exit\n"
             "  --quiet             print less\n"
             "keys: hold the left mouse button to dig; R restart, Space pause, Esc menu,\n"
-            "      N / P next / previous unlocked level, F12 screenshot\n");
+            "      N / P next / previous unlocked level, M mute, - / + volume, F3 debug numbers,\n"
+            "      F12 screenshot\n");
 }
 
 static int parse_args(int argc, char **argv, Options *o)
@@ -117,6 +136,9 @@ static int parse_args(int argc, char **argv, Options *o)
         else if (!strcmp(a, "--headless")) o->headless = 1;
         else if (!strcmp(a, "--stats")) o->stats = 1;
         else if (!strcmp(a, "--menu")) o->menu = 1;
+        else if (!strcmp(a, "--end-screen")) o->end_screen = 1;
+        else if (!strcmp(a, "--unlock-all")) o->unlock_all = 1;
+        else if (!strcmp(a, "--no-audio")) o->no_audio = 1;
         else if (!strcmp(a, "--check")) o->check = 1;
         else if (!strcmp(a, "--no-save")) o->no_save = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
@@ -249,6 +271,16 @@ static int load_levels(App *app, const char *dir, int verbose)
     return errors;
 }
 
+/* Levels 1..playable(app) may be played: the unlocked ones, or all of them
+ * with --unlock-all and in a headless run without --progress (a test of a
+ * level, which saves nothing). */
+static int playable(const App *app)
+{
+    if (app->opt.unlock_all || (app->opt.headless && !app->opt.progress))
+        return app->nlevels;
+    return app->prog.unlocked < app->nlevels ? app->prog.unlocked : app->nlevels;
+}
+
 static const Level *cur_level(const App *app)
 {
     return app->cur < 0 ? &app->custom : &app->levels[app->cur];
@@ -268,6 +300,13 @@ static int start_level(App *app, int index)
         return -1;
     }
     app->have_play = 1;
+    app->opened = 0;
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        app->prev_duck[d] = DUCK_WAITING;
+    app->prev_play = PLAY_RUNNING;
+    memset(app->prev_gate, 0, sizeof app->prev_gate);
+    app->prev_dug = 0;
+    app->last_dig_sound = -100;
     app->paused = 0;
     app->mouse_down = 0;
     render_reset(&app->rend);
@@ -295,15 +334,109 @@ static void fill_hud(const App *app, HudInfo *h, float fps)
     h->cursor_x = app->mx;
     h->cursor_y = app->my;
     h->digging = app->mouse_down;
-    h->has_next = app->cur >= 0 && app->cur + 1 < app->nlevels && app->cur + 1 < app->prog.unlocked;
+    h->has_next = app->cur >= 0 && app->cur + 1 < app->nlevels && app->cur + 1 < playable(app);
+    h->is_last = app->cur >= 0 && app->cur + 1 == app->nlevels;
     h->best = app->cur >= 0 ? app->prog.best[app->cur] : -1;
+    h->debug = app->debug;
+    h->mouse_x = app->wmx;
+    h->mouse_y = app->wmy;
+    h->muted = app->prog.muted;
+    h->volume = app->prog.volume;
+    h->sound_note = app->sound_note;
+}
+
+/* ---- sound ------------------------------------------------------------------------------ */
+
+/* The sounds of the frame just played: digging, running water, water going
+ * down the pipe, ducks, and the end of the level. */
+static void sound_events(App *app)
+{
+    Audio *au = &app->audio;
+    if (!au->open)
+        return;
+    const Play *p = &app->play;
+    long dug = p->dug - app->prev_dug;
+    app->prev_dug = p->dug;
+    if (dug > 0 && p->frame - app->last_dig_sound >= 5) {
+        float g = 0.35f + (float)dug / 80.0f;
+        audio_play(au, SFX_DIG, g > 0.9f ? 0.9f : g);
+        app->last_dig_sound = p->frame;
+    }
+    for (int d = 0; d < LEVEL_DUCKS; d++) {
+        if (p->duck[d] != app->prev_duck[d]) {
+            if (p->duck[d] == DUCK_COLLECTED)
+                audio_play(au, SFX_SQUEAK, 0.9f);
+            else if (p->duck[d] == DUCK_POISONED)
+                audio_play(au, SFX_POISON, 0.6f);
+        }
+        app->prev_duck[d] = p->duck[d];
+    }
+    for (int k = 0; k < LEVEL_MAX_SWITCHES; k++) {
+        if (p->gate_open[k] && !app->prev_gate[k])
+            audio_play(au, SFX_GATE, 0.9f);
+        app->prev_gate[k] = p->gate_open[k];
+    }
+    if (p->state != app->prev_play) {
+        if (p->state == PLAY_WON)
+            audio_play(au, SFX_WIN, 0.9f);
+        else if (p->state == PLAY_LOST) {
+            if (p->poison_in_pipe > 0)
+                audio_play(au, SFX_POISON, 0.9f);
+            audio_play(au, SFX_LOSE, 0.7f);
+        }
+        app->prev_play = p->state;
+    }
+    /* water on the move: the particles' RMS speed, full at 25 cells/s */
+    double rms = p->stats.total_mass > 0 ? sqrt(2 * p->stats.kinetic_energy / p->stats.total_mass) : 0;
+    float run = (float)(rms / (25.0 * SIM_DX));
+    audio_loop(au, SFX_LOOP_WATER, 0.45f * (run > 1 ? 1 : run));
+    float in = p->inflow / 10.0f;
+    audio_loop(au, SFX_LOOP_PIPE, 0.8f * (in > 1 ? 1 : in));
+}
+
+static void sound_quiet_loops(App *app)
+{
+    audio_loop(&app->audio, SFX_LOOP_WATER, 0);
+    audio_loop(&app->audio, SFX_LOOP_PIPE, 0);
+}
+
+/* M and - / +: the sound settings, saved with the progress. */
+static void sound_key(App *app, SDL_Keycode k)
+{
+    Progress *g = &app->prog;
+    if (k == SDLK_m)
+        g->muted = !g->muted;
+    else if ((k == SDLK_MINUS || k == SDLK_KP_MINUS) && g->volume > 0)
+        g->volume--;
+    else if ((k == SDLK_EQUALS || k == SDLK_PLUS || k == SDLK_KP_PLUS) && g->volume < PROGRESS_VOLUME_MAX) {
+        g->volume++;
+        g->muted = 0;
+    }
+    audio_settings(&app->audio, g->volume, g->muted);
+    if (!g->muted)
+        audio_play(&app->audio, SFX_CLICK, 0.8f);
+    app->sound_note = 120;
+    if (app->in_menu) {
+        if (g->muted)
+            snprintf(app->note, sizeof app->note, "Sound off (M)");
+        else
+            snprintf(app->note, sizeof app->note, "Volume %d/10 (- +)", g->volume);
+        app->note_until = now_ms() + 1500;
+    }
+    if (app->can_save && progress_save(g, app->prog_path) != 0)
+        fprintf(stderr, "taicro: cannot save progress to %s\n", app->prog_path);
 }
 
 static void note_result(App *app)
 {
     if (app->cur < 0 || app->play.state != PLAY_WON)
         return;
+    int before = app->prog.unlocked;
     progress_record_win(&app->prog, app->cur + 1, play_ducks(&app->play), app->nlevels);
+    if (app->prog.unlocked > before) {
+        app->sel = app->prog.unlocked - 1; /* the menu points at the newest level */
+        app->opened = 1;
+    }
     if (app->can_save && progress_save(&app->prog, app->prog_path) != 0)
         fprintf(stderr, "taicro: cannot save progress to %s\n", app->prog_path);
 }
@@ -341,8 +474,11 @@ static int save_shot(App *app, const char *path)
 static int run_headless(App *app)
 {
     const Options *o = &app->opt;
-    if (o->menu) {
-        render_menu(&app->rend, app->levels, app->nlevels, &app->prog, 0, -1);
+    if (o->menu || o->end_screen) {
+        if (o->end_screen)
+            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
+        else
+            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, playable(app), app->sel, -1, NULL);
         return o->screenshot ? (save_shot(app, o->screenshot) ? 2 : 0) : 0;
     }
     Script script = {0};
@@ -396,7 +532,7 @@ static int run_headless(App *app)
             why = p->state == PLAY_WON ? "won" : "lost";
             if (o->frames > 0)
                 continue; /* an exact frame count was asked for */
-            if (!o->screenshot || p->frame - end_frame >= 60)
+            if (!o->screenshot || p->frame - end_frame >= RESULT_DELAY + 20)
                 break;    /* (a screenshot waits for the result panel) */
             continue;
         }
@@ -425,6 +561,8 @@ static int run_headless(App *app)
         printf("level %s '%s': %s at frame %d (%.1f s), pipe %d/%d, ducks %d/3, water left %d, %s\n",
                label, p->lvl->name, p->state == PLAY_WON ? "WON" : "NOT WON", p->frame, p->frame * FRAME_DT,
                p->collected, p->lvl->goal, ducks, p->water_left, p->reason[0] ? p->reason : why);
+    if (!o->quiet && p->stuck_frame >= 0)
+        printf("stuck prompt from frame %d (%.1f s)\n", p->stuck_frame, p->stuck_frame * FRAME_DT);
     if (o->stats) {
         print_stats(app, wall, "stats: ");
         printf("stats: process CPU time %.2f ms/frame (all threads; wall time %.2f ms/frame)\n",
@@ -479,15 +617,68 @@ static void release_brush(App *app)
 
 static void go_level(App *app, int index)
 {
-    if (index < 0 || index >= app->nlevels || index >= app->prog.unlocked)
+    if (index < 0 || index >= app->nlevels || index >= playable(app))
         return;
     release_brush(app);
-    if (start_level(app, index) == 0)
+    if (start_level(app, index) == 0) {
         app->in_menu = 0;
+        app->in_end = 0;
+    }
+}
+
+/* A level chosen in the menu: play it, or say why it is locked. */
+static void menu_choose(App *app, int index)
+{
+    if (index < 0 || index >= app->nlevels)
+        return;
+    app->sel = index;
+    audio_play(&app->audio, SFX_CLICK, 0.8f);
+    if (index < playable(app)) {
+        go_level(app, index);
+        return;
+    }
+    int first = playable(app) + 1; /* the first locked level */
+    if (index + 1 == first)
+        snprintf(app->note, sizeof app->note, "Level %d is locked: win level %d to open it.", index + 1, index);
+    else
+        snprintf(app->note, sizeof app->note, "Level %d is locked: win levels %d to %d first.", index + 1,
+                 first - 1, index);
+    app->note_until = now_ms() + 3000;
+}
+
+static void to_menu(App *app)
+{
+    release_brush(app);
+    app->in_menu = 1;
+    app->in_end = 0;
+    app->note[0] = '\0';
+    /* the selection moves to a level the last win opened, else stays on the
+     * level just played */
+    if (app->cur >= 0 && !app->opened)
+        app->sel = app->cur;
+}
+
+/* The result panel's actions (its buttons and their keys). */
+static void result_action(App *app, ResultButton b)
+{
+    if (b != BTN_NONE)
+        audio_play(&app->audio, SFX_CLICK, 0.8f);
+    switch (b) {
+    case BTN_NEXT: go_level(app, app->cur + 1); break;
+    case BTN_RETRY: release_brush(app); start_level(app, app->cur); break;
+    case BTN_MENU: to_menu(app); break;
+    case BTN_FINISH: release_brush(app); app->in_end = 1; break;
+    default: break;
+    }
 }
 
 static void handle_key(App *app, SDL_Keycode k, int *quit)
 {
+    if (k == SDLK_m || k == SDLK_MINUS || k == SDLK_KP_MINUS || k == SDLK_EQUALS || k == SDLK_PLUS ||
+        k == SDLK_KP_PLUS) {
+        sound_key(app, k);
+        return;
+    }
     if (app->in_menu) {
         int n = app->nlevels;
         int cols = n <= 12 ? 4 : n <= 20 ? 5 : 6;
@@ -499,16 +690,29 @@ static void handle_key(App *app, SDL_Keycode k, int *quit)
         case SDLK_DOWN: if (app->sel + cols < n) app->sel += cols; break;
         case SDLK_RETURN:
         case SDLK_KP_ENTER:
-        case SDLK_SPACE: go_level(app, app->sel); break;
+        case SDLK_SPACE: menu_choose(app, app->sel); break;
         default: break;
         }
         return;
     }
+    if (app->in_end) {
+        if (k == SDLK_ESCAPE || k == SDLK_RETURN || k == SDLK_KP_ENTER || k == SDLK_SPACE)
+            to_menu(app);
+        return;
+    }
+    int over = app->have_play && app->play.state != PLAY_RUNNING;
     switch (k) {
-    case SDLK_ESCAPE:
-        release_brush(app);
-        app->in_menu = 1;
-        app->sel = app->cur >= 0 ? app->cur : 0;
+    case SDLK_ESCAPE: to_menu(app); break;
+    case SDLK_F3: app->debug = !app->debug; break;
+    case SDLK_RETURN:
+    case SDLK_KP_ENTER:
+        /* the panel's first button */
+        if (over && app->play.state == PLAY_WON)
+            result_action(app, app->cur >= 0 && app->cur + 1 == app->nlevels ? BTN_FINISH
+                               : app->cur + 1 < playable(app)                 ? BTN_NEXT
+                                                                              : BTN_RETRY);
+        else if (over)
+            result_action(app, BTN_RETRY);
         break;
     case SDLK_r:
         release_brush(app);
@@ -520,7 +724,12 @@ static void handle_key(App *app, SDL_Keycode k, int *quit)
             release_brush(app);
         }
         break;
-    case SDLK_n: go_level(app, app->cur + 1); break;
+    case SDLK_n:
+        if (over && app->play.state == PLAY_WON && app->cur >= 0 && app->cur + 1 == app->nlevels)
+            result_action(app, BTN_FINISH);
+        else
+            go_level(app, app->cur + 1);
+        break;
     case SDLK_p: go_level(app, app->cur - 1); break;
     default: break;
     }
@@ -631,6 +840,15 @@ static int run_window(App *app)
         return 2;
     }
     SDL_RenderSetLogicalSize(ren, WIN_W, WIN_H);
+    if (o->no_audio)
+        snprintf(app->audio.status, sizeof app->audio.status, "audio: off (--no-audio)");
+    else
+        audio_open(&app->audio); /* no device: silent, not an error */
+    audio_settings(&app->audio, app->prog.volume, app->prog.muted);
+    if (!o->quiet) {
+        printf("%s\n", app->audio.status);
+        fflush(stdout);
+    }
     SDL_Texture *tex = SDL_CreateTexture(ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, WIN_W, WIN_H);
     if (!tex) {
         fprintf(stderr, "taicro: cannot create a texture: %s\n", SDL_GetError());
@@ -691,10 +909,12 @@ static int run_window(App *app)
             case SDL_MOUSEMOTION: {
                 float lx, ly;
                 to_level((float)ev.motion.x, (float)ev.motion.y, &lx, &ly);
+                app->wmx = ev.motion.x;
+                app->wmy = ev.motion.y;
                 if (app->in_menu) {
                     app->hover = render_menu_hit(app->nlevels, ev.motion.x, ev.motion.y);
                 } else if (!replaying) {
-                    app->mouse_in = ly >= 0;
+                    app->mouse_in = ly >= 0 && ly < LEVEL_H; /* not over the HUD or the bath */
                     if (app->mouse_down && digging_allowed(app))
                         dig_to(app, lx, ly, 0);
                     else {
@@ -709,14 +929,18 @@ static int run_window(App *app)
                     break;
                 if (app->in_menu) {
                     int hit = render_menu_hit(app->nlevels, ev.button.x, ev.button.y);
-                    if (hit >= 0) {
-                        app->sel = hit;
-                        go_level(app, hit);
-                    }
+                    if (hit >= 0)
+                        menu_choose(app, hit);
+                } else if (app->in_end) {
+                    to_menu(app);
+                } else if (app->have_play && app->play.state != PLAY_RUNNING) {
+                    HudInfo h;
+                    fill_hud(app, &h, 0);
+                    result_action(app, render_result_hit(&app->play, &h, ev.button.x, ev.button.y));
                 } else if (!replaying && digging_allowed(app)) {
                     float lx, ly;
                     to_level((float)ev.button.x, (float)ev.button.y, &lx, &ly);
-                    if (ly >= 0) {
+                    if (ly >= 0 && ly < LEVEL_H) {
                         app->mouse_down = 1;
                         dig_to(app, lx, ly, 1);
                     }
@@ -727,14 +951,24 @@ static int run_window(App *app)
                     release_brush(app);
                 break;
             case SDL_WINDOWEVENT:
-                if (ev.window.event == SDL_WINDOWEVENT_LEAVE)
+                if (ev.window.event == SDL_WINDOWEVENT_LEAVE) {
                     app->mouse_in = 0;
+                    app->wmx = app->wmy = -1;
+                }
                 break;
             default: break;
             }
         }
         double sim0 = 0;
-        if (!app->in_menu && app->have_play) {
+        if (app->sound_note > 0)
+            app->sound_note--;
+        if (app->in_end || app->in_menu)
+            sound_quiet_loops(app);
+        if (app->in_end) {
+            double d0 = now_ms();
+            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
+            app->sum_draw += now_ms() - d0;
+        } else if (!app->in_menu && app->have_play) {
             Play *p = &app->play;
             if (!app->paused) {
                 if (replaying) {
@@ -764,6 +998,9 @@ static int run_window(App *app)
                     note_result(app);
                     prev_state = p->state;
                 }
+                sound_events(app);
+            } else {
+                sound_quiet_loops(app);
             }
             HudInfo h;
             fill_hud(app, &h, (float)fps);
@@ -772,7 +1009,10 @@ static int run_window(App *app)
             app->sum_draw += now_ms() - d0;
         } else {
             double d0 = now_ms();
-            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, app->sel, app->hover);
+            if (app->note[0] && now_ms() > app->note_until)
+                app->note[0] = '\0';
+            render_menu(&app->rend, app->levels, app->nlevels, &app->prog, playable(app), app->sel, app->hover,
+                        app->note);
             app->sum_draw += now_ms() - d0;
         }
         (void)sim0;
@@ -823,6 +1063,7 @@ static int run_window(App *app)
     }
     script_free(&script);
     script_recorder_close(&app->rec);
+    audio_close(&app->audio);
     SDL_DestroyTexture(tex);
     SDL_DestroyRenderer(ren);
     SDL_DestroyWindow(win);
@@ -830,19 +1071,25 @@ static int run_window(App *app)
     return rc;
 }
 
-/* --check: every level loads, every level has a solution that parses. */
+/* --check: every level loads, every level has a solution that parses (a
+ * missing one is a warning), and its .naive replay, if any, parses. */
 static int run_check(App *app, const char *dir)
 {
-    int errors = load_levels(app, dir, 0);
+    int errors = load_levels(app, dir, 0), warnings = 0;
     for (int i = 0; i < app->nlevels; i++) {
         char sol[PATH_MAX_LEN + 16];
         snprintf(sol, sizeof sol, "%s", app->paths[i]);
         char *dot = strrchr(sol, '.');
         if (dot)
             strcpy(dot, ".solution");
-        Script s;
+        Script s = {0};
         char err[512];
-        if (script_load(sol, &s, err, sizeof err) != 0) {
+        FILE *sf = fopen(sol, "r");
+        if (!sf) {
+            /* a level being written may not have one yet */
+            fprintf(stderr, "%s: warning: no solution (make test-game needs one that wins)\n", sol);
+            warnings++;
+        } else if ((fclose(sf), script_load(sol, &s, err, sizeof err)) != 0) {
             fprintf(stderr, "%s\n", err);
             errors++;
         } else if (s.count == 0) {
@@ -850,13 +1097,26 @@ static int run_check(App *app, const char *dir)
             errors++;
         }
         script_free(&s);
+        /* the straight dig, where there is one, must parse too */
+        if (dot)
+            strcpy(dot, ".naive");
+        sf = fopen(sol, "r");
+        if (sf) {
+            fclose(sf);
+            Script nv = {0};
+            if (script_load(sol, &nv, err, sizeof err) != 0) {
+                fprintf(stderr, "%s\n", err);
+                errors++;
+            }
+            script_free(&nv);
+        }
         if (!app->opt.quiet)
             printf("%2d %-28s goal %5d, water %6ld, sand %5d, poison %4d, spouts %d\n", i + 1, app->levels[i].name,
                    app->levels[i].goal, level_water_available(&app->levels[i]),
                    app->levels[i].count_sand * LEVEL_PARTICLES_PER_CHAR,
                    app->levels[i].count_poison * LEVEL_PARTICLES_PER_CHAR, app->levels[i].spout_count);
     }
-    printf("%d levels, %d errors\n", app->nlevels, errors);
+    printf("%d levels, %d errors, %d warnings\n", app->nlevels, errors, warnings);
     return errors ? 1 : 0;
 }
 
@@ -880,13 +1140,42 @@ int main(int argc, char **argv)
     /* a headless run never touches the player's progress */
     app.can_save = !o->headless && !o->no_save && app.prog_path[0];
     /* headless runs read progress only from an explicit --progress file */
-    if ((!o->headless || o->progress) && app.prog_path[0])
-        progress_load(&app.prog, app.prog_path);
+    if ((!o->headless || o->progress) && app.prog_path[0]) {
+        char why[200];
+        int prc = progress_load(&app.prog, app.prog_path, why, sizeof why);
+        if (prc < 0) {
+            fprintf(stderr, "taicro: warning: cannot read the progress file %s (%s); progress will not be saved\n",
+                    app.prog_path, why);
+            app.can_save = 0;
+        } else if (prc > 0) {
+            char aside[PATH_MAX_LEN + 32];
+            if (!app.can_save)
+                fprintf(stderr, "taicro: warning: the progress file %s is damaged (%s); using what could be read\n",
+                        app.prog_path, why);
+            else if (progress_keep_aside(app.prog_path, aside, sizeof aside) == 0) {
+                fprintf(stderr,
+                        "taicro: warning: the progress file %s is damaged (%s); kept it as %s and carried on with "
+                        "what could be read\n",
+                        app.prog_path, why, aside);
+                /* what could be read is saved at once, in a clean file */
+                if (progress_save(&app.prog, app.prog_path) != 0)
+                    fprintf(stderr, "taicro: cannot save progress to %s\n", app.prog_path);
+            } else {
+                fprintf(stderr,
+                        "taicro: warning: the progress file %s is damaged (%s) and cannot be moved aside; progress "
+                        "will not be saved, so that it is not overwritten\n",
+                        app.prog_path, why);
+                app.can_save = 0;
+            }
+        }
+    }
     if (app.prog.unlocked > app.nlevels && app.nlevels > 0)
         app.prog.unlocked = app.nlevels;
 
     app.cur = 0;
     app.in_menu = 1;
+    app.sel = playable(&app) > 0 ? playable(&app) - 1 : 0; /* the newest unlocked level */
+    app.wmx = app.wmy = -1;
     if (o->level) {
         char *end;
         long n = strtol(o->level, &end, 10);
@@ -902,9 +1191,11 @@ int main(int argc, char **argv)
             }
             app.cur = app.file_level[n - 1];
             n = app.cur + 1;
-            /* a level asked for on the command line is playable */
-            if (app.prog.unlocked < n)
-                app.prog.unlocked = (int)n;
+            if (n > playable(&app)) {
+                fprintf(stderr, "taicro: level %ld is locked: win level %d first (or pass --unlock-all)\n", n,
+                        playable(&app));
+                return 2;
+            }
         } else {
             char err[512];
             if (level_load(o->level, &app.custom, err, sizeof err) != 0) {
@@ -914,8 +1205,8 @@ int main(int argc, char **argv)
             app.cur = -1;
         }
         app.in_menu = o->menu;
-    } else if (o->headless && !o->menu) {
-        fprintf(stderr, "taicro: --headless needs --level N (or --menu)\n");
+    } else if (o->headless && !o->menu && !o->end_screen) {
+        fprintf(stderr, "taicro: --headless needs --level N (or --menu, --end-screen)\n");
         return 2;
     }
     if (app.nlevels == 0 && app.cur >= 0) {

@@ -149,6 +149,7 @@ void render_free(Renderer *r)
 
 void render_reset(Renderer *r)
 {
+    r->bath_for = NULL;
     r->terrain_for = NULL;
     r->terrain_version = 0;
 }
@@ -163,16 +164,17 @@ static int cls_of(const uint8_t *solid, int gx, int gy)
     int t = solid[(size_t)gy * SIM_W + gx];
     if (t == TAG_DIRT) return 2;
     if (t == TAG_PIPE) return 3;
+    if (t >= TAG_GATE && t < TAG_GATE + LEVEL_MAX_SWITCHES) return 4;
     return t ? 1 : 0; /* rock, border and unknown tags draw as rock */
 }
 
 /* Bilinear weights of the three solid classes at field pixel (px, py) + offset. */
-static void solid_sample(const uint8_t *solid, float X, float Y, float v[4])
+static void solid_sample(const uint8_t *solid, float X, float Y, float v[5])
 {
     float u = X - 0.5f, w = Y - 0.5f;
     int i0 = (int)floorf(u), j0 = (int)floorf(w);
     float fx = u - i0, fy = w - j0;
-    v[0] = v[1] = v[2] = v[3] = 0;
+    v[0] = v[1] = v[2] = v[3] = v[4] = 0;
     float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
     v[cls_of(solid, i0, j0)] += wt[0];
     v[cls_of(solid, i0 + 1, j0)] += wt[1];
@@ -180,19 +182,24 @@ static void solid_sample(const uint8_t *solid, float X, float Y, float v[4])
     v[cls_of(solid, i0 + 1, j0 + 1)] += wt[3];
 }
 
-static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, int x1, int y1)
+static void terrain_region(Renderer *r, const Level *L, const uint8_t *solid, int x0, int y0, int x1, int y1)
 {
 #pragma omp parallel for schedule(static)
     for (int py = y0; py < y1; py++)
         for (int px = x0; px < x1; px++) {
             size_t i = (size_t)py * FIELD_W + px;
             float X = (px + 0.5f) / PX_PER_CELL, Y = SIM_H - (py + 0.5f) / PX_PER_CELL;
-            float v[4];
+            float v[5];
             solid_sample(solid, X, Y, v);
-            float s = v[1] + v[2] + v[3];
+            float s = v[1] + v[2] + v[3] + v[4];
             if (s >= 0.5f) {
-                int m = v[1] >= v[2] && v[1] >= v[3] ? 1 : v[2] >= v[3] ? 2 : 3;
+                int m = 1;
+                for (int k = 2; k <= 4; k++)
+                    if (v[k] > v[m])
+                        m = k;
                 uint32_t base = m == 1 ? r->tex_rock[i] : m == 2 ? r->tex_dirt[i] : r->tex_pipe[i];
+                if (m == 4) /* a gate: yellow and black striped steel */
+                    base = ((px + py) / 7) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);
                 if (m == 3) {
                     /* a round metal pipe: shade across its run of pipe cells, with joints */
                     int gx = px / PX_PER_CELL, gy = (int)Y;
@@ -209,20 +216,29 @@ static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, in
                         sh *= 0.7f;  /* joint */
                     base = color_scale(RGB(96, 150, 128), (int)(sh * 256));
                 }
-                float up[4], dn[4];
+                float up[5], dn[5];
                 solid_sample(solid, X, Y + 3.0f / PX_PER_CELL, up);
                 solid_sample(solid, X, Y - 3.0f / PX_PER_CELL, dn);
-                if (up[1] + up[2] + up[3] < 0.5f) /* lit top surface */
+                if (up[1] + up[2] + up[3] + up[4] < 0.5f) /* lit top surface */
                     base = m == 2 ? mixf(base, RGB(196, 150, 96), 0.55f) : color_scale(base, 320);
-                else if (dn[1] + dn[2] + dn[3] < 0.5f) /* shaded underside */
+                else if (dn[1] + dn[2] + dn[3] + dn[4] < 0.5f) /* shaded underside */
                     base = color_scale(base, 190);
                 if (s < 0.58f)
-                    base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : RGB(30, 56, 48);
+                    base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : m == 3 ? RGB(30, 56, 48)
+                                                                                : RGB(60, 50, 20);
                 r->terrain[i] = base;
                 r->open[i] = 0;
             } else {
                 /* background, darkened next to terrain (ambient occlusion) */
-                r->terrain[i] = color_scale(r->tex_bg[i], 256 - (int)(s * 200));
+                uint32_t bg = color_scale(r->tex_bg[i], 256 - (int)(s * 200));
+                int mr = py / (CELLS_PER_CHAR * PX_PER_CELL), mc = px / (CELLS_PER_CHAR * PX_PER_CELL);
+                if (L && L->map[mr][mc] == MAP_ALGAE) {
+                    /* algae: green strands swaying up from the cell */
+                    float sway = sinf(py * 0.35f + (px / 4) * 1.7f);
+                    int strand = ((px + (int)(2 * sway)) % 5) == 0;
+                    bg = strand ? RGB(70, 170, 80) : color_mix(bg, RGB(30, 90, 40), 110);
+                }
+                r->terrain[i] = bg;
                 r->open[i] = 1;
             }
         }
@@ -231,7 +247,7 @@ static void terrain_region(Renderer *r, const uint8_t *solid, int x0, int y0, in
 static void update_terrain(Renderer *r, Play *p)
 {
     if (r->terrain_for != p) {
-        terrain_region(r, p->solid, 0, 0, FIELD_W, FIELD_H);
+        terrain_region(r, p->lvl, p->solid, 0, 0, FIELD_W, FIELD_H);
         r->terrain_for = p;
         r->terrain_version = p->terrain_version;
         p->dirty_x0 = 1;
@@ -247,7 +263,7 @@ static void update_terrain(Renderer *r, Play *p)
         if (y0 < 0) y0 = 0;
         if (x1 > FIELD_W) x1 = FIELD_W;
         if (y1 > FIELD_H) y1 = FIELD_H;
-        terrain_region(r, p->solid, x0, y0, x1, y1);
+        terrain_region(r, p->lvl, p->solid, x0, y0, x1, y1);
     }
     p->dirty_x0 = 1;
     p->dirty_x1 = 0;
@@ -436,9 +452,45 @@ static void draw_spouts(Renderer *r, const Play *p)
         /* nozzle: a steel disc pointing the way the fluid comes out */
         canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 8, RGB(60, 90, 80), 256);
         canvas_disc(&r->c, cx - ux * 6, cy - uy * 6, 6, RGB(150, 196, 176), 256);
-        int done = p->spout_emitted[i] >= s->total;
+        float t = p->frame * FRAME_DT;
+        /* spent, not started yet, or a timed spout between bursts: a dark core */
+        int done = p->spout_emitted[i] >= s->total || t < s->start ||
+                   (s->period > 0 && fmodf(t - s->start, s->period) >= s->on);
         uint32_t core = s->fluid == FLUID_POISON ? RGB(150, 50, 180) : RGB(40, 120, 220);
         canvas_disc(&r->c, cx - ux * 2, cy - uy * 2, 3.5f, done ? RGB(40, 40, 40) : core, 256);
+    }
+}
+
+/* Switches: a frame around the rectangle that fills with a gauge of the
+ * water in it, and a light that turns green when its gate is open. */
+static void draw_switches(Renderer *r, const Play *p)
+{
+    const Level *L = p->lvl;
+    for (int k = 0; k < L->switch_count; k++) {
+        const LevelSwitch *sw = &L->switches[k];
+        int x = fx_of((float)sw->x), y = fy_of((float)sw->y);
+        int w = sw->w * CELLS_PER_CHAR * PX_PER_CELL, h = sw->h * CELLS_PER_CHAR * PX_PER_CELL;
+        int open = p->gate_open[k] != 0;
+        uint32_t col = open ? RGB(120, 230, 120) : RGB(230, 184, 40);
+        for (int i = 0; i < w; i += 8) { /* dashed frame */
+            canvas_blend(&r->c, x + i, y, 4, 2, col, 200);
+            canvas_blend(&r->c, x + i, y + h - 2, 4, 2, col, 200);
+        }
+        for (int j = 0; j < h; j += 8) {
+            canvas_blend(&r->c, x, y + j, 2, 4, col, 200);
+            canvas_blend(&r->c, x + w - 2, y + j, 2, 4, col, 200);
+        }
+        /* gauge and light above the frame */
+        int gw = w < 40 ? 40 : w, gx = x + (w - gw) / 2, gy = y - 12;
+        float f = open ? 1.0f : (float)p->switch_water[k] / sw->need;
+        if (f > 1)
+            f = 1;
+        canvas_fill(&r->c, gx - 1, gy - 1, gw + 2, 6, RGB(20, 20, 30));
+        canvas_fill(&r->c, gx, gy, (int)(gw * f), 4, open ? RGB(120, 230, 120) : RGB(90, 190, 255));
+        canvas_disc(&r->c, (float)gx - 8, (float)gy + 2, 4, open ? RGB(120, 230, 120) : RGB(200, 60, 50), 256);
+        char buf[16];
+        snprintf(buf, sizeof buf, "%d", k + 1);
+        canvas_text_shadow(&r->c, gx + gw + 4, gy - 2, 1, col, buf);
     }
 }
 
@@ -533,54 +585,176 @@ static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
     /* ducks */
     for (int d = 0; d < LEVEL_DUCKS; d++)
         canvas_duck(c, 700 + d * 36, 3, 2, p->duck[d] == DUCK_COLLECTED ? 1 : p->duck[d] == DUCK_POISONED ? 2 : 0);
-    if (h->fps > 0) {
-        snprintf(buf, sizeof buf, "%3.0f fps", h->fps);
-        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 4, 1, RGB(180, 200, 180), buf);
+    if (h->sound_note > 0) {
+        if (h->muted)
+            snprintf(buf, sizeof buf, "sound off (M)");
+        else
+            snprintf(buf, sizeof buf, "volume %d/10 (- +)", h->volume);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 14, 1, RGB(255, 236, 180), buf);
     }
-    snprintf(buf, sizeof buf, "water %d", p->water_left);
-    canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), 22, 1, RGB(150, 200, 255), buf);
+    if (h->debug) {
+        /* F3: the numbers behind the picture */
+        snprintf(buf, sizeof buf, "%3.0f fps  %d substeps", h->fps, p->substeps);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 6, 1, RGB(180, 230, 180), buf);
+        snprintf(buf, sizeof buf, "particles %d  water %d", p->stats.particle_count, p->water_left);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 18, 1, RGB(150, 200, 255), buf);
+        snprintf(buf, sizeof buf, "pipe %d/%d  frame %d", p->collected, p->lvl->goal, p->frame);
+        canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 30, 1, RGB(220, 220, 230), buf);
+    }
 }
 
-/* Word-wrap s into at most maxl lines of at most width characters. */
-static int wrap_lines(const char *s, int width, char lines[][128], int maxl)
+/* ---- the result panel ------------------------------------------------------------------- */
+
+#define PANEL_W 460
+#define PANEL_H 250
+#define BTN_W 128
+#define BTN_H 34
+#define BTN_GAP 16
+
+static int panel_up(const Play *p) { return p->state != PLAY_RUNNING && p->frame - p->end_frame >= RESULT_DELAY; }
+
+/* The buttons of the panel for this result: ids and rectangles (x, y, w, h). */
+static int result_buttons(const Play *p, const HudInfo *h, ResultButton ids[3], int rect[3][4])
 {
     int n = 0;
-    while (*s && n < maxl) {
-        int len = (int)strlen(s);
-        int take = len;
-        if (take > width) {
-            take = width;
-            while (take > 0 && s[take] != ' ')
-                take--;
-            if (take == 0)
-                take = width;
-        }
-        if (take > 127)
-            take = 127;
-        memcpy(lines[n], s, (size_t)take);
-        lines[n][take] = '\0';
-        n++;
-        s += take;
-        while (*s == ' ')
-            s++;
+    if (p->state == PLAY_WON) {
+        if (h->is_last)
+            ids[n++] = BTN_FINISH;
+        else if (h->has_next)
+            ids[n++] = BTN_NEXT;
+        ids[n++] = BTN_RETRY;
+    } else {
+        ids[n++] = BTN_RETRY;
+    }
+    ids[n++] = BTN_MENU;
+    int total = n * BTN_W + (n - 1) * BTN_GAP;
+    int x0 = (WIN_W - total) / 2, y = HUD_H + (FIELD_H - PANEL_H) / 2 + 192;
+    for (int i = 0; i < n; i++) {
+        rect[i][0] = x0 + i * (BTN_W + BTN_GAP);
+        rect[i][1] = y;
+        rect[i][2] = BTN_W;
+        rect[i][3] = BTN_H;
     }
     return n;
+}
+
+ResultButton render_result_hit(const Play *p, const HudInfo *h, int x, int y)
+{
+    if (!panel_up(p))
+        return BTN_NONE;
+    ResultButton ids[3];
+    int rect[3][4];
+    int n = result_buttons(p, h, ids, rect);
+    for (int i = 0; i < n; i++)
+        if (x >= rect[i][0] && x < rect[i][0] + rect[i][2] && y >= rect[i][1] && y < rect[i][1] + rect[i][3])
+            return ids[i];
+    return BTN_NONE;
+}
+
+static const char *button_label(ResultButton b, int won)
+{
+    switch (b) {
+    case BTN_NEXT: return "Next  N";
+    case BTN_FINISH: return "Finish  N";
+    case BTN_RETRY: return won ? "Replay  R" : "Retry  R";
+    case BTN_MENU: return "Menu  Esc";
+    default: return "";
+    }
+}
+
+static void draw_result_panel(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    int won = p->state == PLAY_WON;
+    int x = (WIN_W - PANEL_W) / 2, y = HUD_H + (FIELD_H - PANEL_H) / 2;
+    canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 90);
+    canvas_panel(c, x, y, PANEL_W, PANEL_H, won ? RGB(24, 40, 70) : RGB(60, 24, 30), 236,
+                 won ? RGB(120, 200, 255) : RGB(255, 120, 120));
+    canvas_text_centered(c, WIN_W / 2, y + 18, 4, won ? RGB(160, 230, 255) : RGB(255, 170, 160),
+                         won ? (h->is_last ? "ALL CLEAR!" : "LEVEL CLEAR!") : "TRY AGAIN");
+    canvas_text_centered(c, WIN_W / 2, y + 62, 2, RGB(240, 230, 220), p->reason);
+    int ducks = play_ducks(p);
+    for (int d = 0; d < LEVEL_DUCKS; d++)
+        canvas_duck(c, WIN_W / 2 - 120 + d * 84, y + 90, 4, d < ducks ? 1 : 0);
+    char buf[64];
+    snprintf(buf, sizeof buf, "%d of 3 ducks", ducks);
+    canvas_text_centered(c, WIN_W / 2, y + 150, 2, RGB(255, 230, 130), buf);
+    ResultButton ids[3];
+    int rect[3][4];
+    int n = result_buttons(p, h, ids, rect);
+    ResultButton hover = render_result_hit(p, h, h->mouse_x, h->mouse_y);
+    for (int i = 0; i < n; i++) {
+        int hi = ids[i] == hover;
+        int first = i == 0;
+        uint32_t fill = hi ? RGB(90, 150, 220) : first ? RGB(50, 96, 160) : RGB(44, 44, 62);
+        canvas_panel(c, rect[i][0], rect[i][1], rect[i][2], rect[i][3], fill, 256,
+                     hi ? RGB(255, 240, 170) : RGB(160, 180, 220));
+        canvas_text_centered(c, rect[i][0] + rect[i][2] / 2, rect[i][1] + 10, 2, RGB(255, 255, 255),
+                             button_label(ids[i], won));
+    }
+}
+
+/* ---- overlays ---------------------------------------------------------------------------- */
+
+static void draw_hint(Renderer *r, const Play *p, const HudInfo *h)
+{
+    Canvas *c = &r->c;
+    const Level *L = p->lvl;
+    if (r->hint_for != L) {
+        r->hint_for = L;
+        r->hint_alpha = 256;
+        r->stuck_x = r->stuck_y = 0;
+        if (level_hint_place(L, &r->hint_place) != 0)
+            r->hint_place.lines = 0;
+    }
+    const HintPlace *hp = &r->hint_place;
+    if (!L->hint[0] || hp->lines == 0 || p->frame >= 360 || p->state != PLAY_RUNNING || p->stuck)
+        return;
+    int x = hp->x * HINT_CELL_PX, y = HUD_H + hp->y * HINT_CELL_PX;
+    int w = hp->w * HINT_CELL_PX, hh = hp->h * HINT_CELL_PX;
+    /* fade out while the brush is over the panel or close to it */
+    int near = 0;
+    if (h->cursor) {
+        float cx = h->cursor_x * CELLS_PER_CHAR * PX_PER_CELL, cy = h->cursor_y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;
+        float pad = L->brush * CELLS_PER_CHAR * PX_PER_CELL + 30;
+        near = cx > x - pad && cx < x + w + pad && cy > y - pad && cy < y + hh + pad;
+    }
+    r->hint_alpha += near ? -32 : 16;
+    if (r->hint_alpha < 0) r->hint_alpha = 0;
+    if (r->hint_alpha > 256) r->hint_alpha = 256;
+    int a = p->frame < 300 ? 200 : 200 - (p->frame - 300) * 3;
+    a = a * r->hint_alpha / 256;
+    if (a <= 8)
+        return;
+    char lines[HINT_MAX_LINES][128];
+    int n = level_wrap_text(L->hint, hp->wrap, lines, HINT_MAX_LINES);
+    canvas_panel(c, x, y, w, hh, RGB(20, 16, 28), a, RGB(200, 170, 110));
+    if (a < 60)
+        return; /* nearly gone: the panel only */
+    uint32_t tc = color_mix(RGB(120, 110, 100), RGB(255, 244, 214), a * 256 / 200 > 256 ? 256 : a * 256 / 200);
+    for (int k = 0; k < n; k++)
+        canvas_text_centered(c, x + w / 2, y + 8 + k * HINT_LINE_PX, 2, tc, lines[k]);
 }
 
 static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
 {
     Canvas *c = &r->c;
-    const Level *L = p->lvl;
-    if (L->hint[0] && p->frame < 360 && p->state == PLAY_RUNNING) {
-        int a = p->frame < 300 ? 200 : 200 - (p->frame - 300) * 3;
-        char lines[4][128];
-        int n = wrap_lines(L->hint, 64, lines, 4), w = 0;
-        for (int k = 0; k < n; k++)
-            if (canvas_text_width(lines[k], 2) > w)
-                w = canvas_text_width(lines[k], 2);
-        canvas_panel(c, (WIN_W - w) / 2 - 16, HUD_H + 10, w + 32, 14 + n * 20, RGB(20, 16, 28), a, RGB(200, 170, 110));
-        for (int k = 0; k < n; k++)
-            canvas_text_centered(c, WIN_W / 2, HUD_H + 18 + k * 20, 2, RGB(255, 244, 214), lines[k]);
+    draw_hint(r, p, h);
+    if (p->stuck && !h->paused) {
+        /* nothing moves and nothing reaches the pipe: nudge the player */
+        int pulse = 200 + (int)(40 * sinf(r->anim * 0.1f));
+        const char *msg = "Stuck?  Press R to retry";
+        int w = canvas_text_width(msg, 2) + 36, hh = 38;
+        int wc = (w + HINT_CELL_PX - 1) / HINT_CELL_PX, hc = (hh + HINT_CELL_PX - 1) / HINT_CELL_PX;
+        if (r->hint_for != p->lvl || (r->stuck_x == 0 && r->stuck_y == 0)) {
+            if (level_free_spot(p->lvl, wc, hc, &r->stuck_x, &r->stuck_y) < 0) {
+                r->stuck_x = (LEVEL_W - wc) / 2;
+                r->stuck_y = 1;
+            }
+        }
+        int x = r->stuck_x * HINT_CELL_PX + (wc * HINT_CELL_PX - w) / 2, y = HUD_H + r->stuck_y * HINT_CELL_PX;
+        canvas_panel(c, x, y, w, hh, RGB(60, 30, 24), pulse, RGB(255, 190, 120));
+        canvas_text_centered(c, x + w / 2, y + 12, 2, RGB(255, 236, 200), msg);
     }
     if (h->paused && p->state == PLAY_RUNNING) {
         canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 110);
@@ -588,24 +762,267 @@ static void draw_overlays(Renderer *r, const Play *p, const HudInfo *h)
         canvas_text_centered(c, WIN_W / 2, 300, 2, RGB(220, 220, 230), "Space: resume   R: restart   Esc: menu");
     }
     /* the result panel comes up a moment after the end, so the player sees it happen */
-    if (p->state != PLAY_RUNNING && p->frame - p->end_frame >= 40) {
-        int won = p->state == PLAY_WON;
-        int pw = 460, ph = 250, x = (WIN_W - pw) / 2, y = HUD_H + (FIELD_H - ph) / 2;
-        canvas_blend(c, 0, HUD_H, WIN_W, FIELD_H, RGB(0, 0, 0), 90);
-        canvas_panel(c, x, y, pw, ph, won ? RGB(24, 40, 70) : RGB(60, 24, 30), 236,
-                     won ? RGB(120, 200, 255) : RGB(255, 120, 120));
-        canvas_text_centered(c, WIN_W / 2, y + 18, 4, won ? RGB(160, 230, 255) : RGB(255, 170, 160),
-                             won ? "LEVEL CLEAR!" : "TRY AGAIN");
-        canvas_text_centered(c, WIN_W / 2, y + 62, 2, RGB(240, 230, 220), p->reason);
-        int ducks = play_ducks(p);
-        for (int d = 0; d < LEVEL_DUCKS; d++)
-            canvas_duck(c, WIN_W / 2 - 120 + d * 84, y + 92, 4, d < ducks ? 1 : 0);
-        char buf[64];
-        snprintf(buf, sizeof buf, "%d of 3 ducks", ducks);
-        canvas_text_centered(c, WIN_W / 2, y + 152, 2, RGB(255, 230, 130), buf);
-        const char *keys = won ? (h->has_next ? "N: next level   R: replay   Esc: menu" : "R: replay   Esc: menu")
-                               : "R: retry   Esc: menu";
-        canvas_text_centered(c, WIN_W / 2, y + 200, 2, RGB(220, 220, 230), keys);
+    if (panel_up(p))
+        draw_result_panel(r, p, h);
+}
+
+/* ---- the croc's bath ------------------------------------------------------------------------ */
+
+/* The pipe's end: the '=' run in the map's bottom row (else the inlet's columns),
+ * in window pixels. */
+static void pipe_end(const Level *L, int *x0, int *x1)
+{
+    int a = -1, b = -1;
+    for (int c = 0; c < LEVEL_W; c++)
+        if (L->map[LEVEL_H - 1][c] == MAP_PIPE) {
+            if (a < 0)
+                a = c;
+            b = c;
+        }
+    if (a < 0) {
+        a = L->inlet_x;
+        b = L->inlet_x + L->inlet_w - 1;
+    }
+    *x0 = a * CELLS_PER_CHAR * PX_PER_CELL;
+    *x1 = (b + 1) * CELLS_PER_CHAR * PX_PER_CELL;
+}
+
+typedef enum { CROC_WAITING, CROC_HAPPY, CROC_UPSET, CROC_SAD } CrocMood;
+
+/* The croc in its tub, in profile and facing f (+1 right, -1 left, towards
+ * the pipe): its back and tail in the water, the head with eyes on top and a
+ * long snout above the rim (y_rim), in a mood. cx: the middle of its body. */
+static void draw_croc_side(Canvas *c, int cx, int y_rim, int f, CrocMood mood, int frame, int bob)
+{
+    uint32_t skin = mood == CROC_UPSET ? RGB(140, 100, 170) : RGB(70, 160, 80);
+    uint32_t dark = mood == CROC_UPSET ? RGB(90, 60, 120) : RGB(36, 104, 52);
+    uint32_t belly = mood == CROC_UPSET ? RGB(200, 170, 210) : RGB(190, 220, 140);
+    uint32_t ink = RGB(20, 24, 20);
+    int y = y_rim + bob;
+    /* back and tail, mostly under the water */
+    for (int k = 0; k < 9; k++)
+        canvas_disc(c, (float)(cx - f * (k * 9 - 10)), (float)(y + 14 + k), 16.0f - k * 1.3f, skin, 256);
+    for (int k = 0; k < 6; k++) /* ridges */
+        canvas_disc(c, (float)(cx - f * (k * 11)), (float)(y + 1 + k), 3.0f, dark, 256);
+    /* head and snout */
+    int hx = cx + f * 26, hy = y - 4;
+    canvas_disc(c, (float)hx, (float)hy, 17, skin, 256);
+    int sx0 = f > 0 ? hx : hx - 56, sx1 = f > 0 ? hx + 56 : hx;
+    int happy = mood == CROC_HAPPY;
+    int jaw = happy ? 9 + (int)(3 * sinf(frame * 0.3f)) : 0; /* an open, grinning mouth */
+    canvas_fill(c, sx0, hy - 8, sx1 - sx0, 14, skin);                  /* upper jaw */
+    canvas_disc(c, (float)(hx + f * 56), (float)(hy - 1), 7.5f, skin, 256);
+    canvas_disc(c, (float)(hx + f * 54), (float)(hy - 8), 2.2f, ink, 256); /* nostril */
+    if (jaw) {
+        canvas_fill(c, sx0 + 6, hy + 6, sx1 - sx0 - 6, jaw, RGB(200, 70, 90)); /* mouth */
+        canvas_fill(c, sx0, hy + 6 + jaw, sx1 - sx0, 6, belly);                /* lower jaw */
+    }
+    canvas_fill(c, sx0 + (f > 0 ? 6 : 0), hy + 5, sx1 - sx0 - 6, 2, ink); /* the line of the mouth */
+    for (int t = 0; t < 6; t++) { /* teeth */
+        int tx = hx + f * (12 + t * 8);
+        canvas_fill(c, tx - 1, hy + 7, 3, 3, RGB(250, 250, 240));
+        if (jaw)
+            canvas_fill(c, tx - 1, hy + 3 + jaw, 3, 3, RGB(250, 250, 240));
+    }
+    /* eyes on top of the head */
+    for (int e = 0; e < 2; e++) {
+        float ex = (float)(hx - f * 8 + f * e * 14), ey = (float)(hy - 17 - e);
+        canvas_disc(c, ex, ey, 8, skin, 256);
+        if (happy) { /* closed, smiling: ^ ^ */
+            for (int k = -4; k <= 4; k++)
+                canvas_fill(c, (int)ex + k, (int)ey - 2 + (k < 0 ? -k : k) / 2, 2, 2, ink);
+            continue;
+        }
+        canvas_disc(c, ex, ey, 5.5f, RGB(250, 250, 240), 256);
+        int blink = mood == CROC_WAITING && frame % 180 < 6;
+        if (blink) {
+            canvas_disc(c, ex, ey, 5.5f, skin, 256);
+            canvas_fill(c, (int)ex - 5, (int)ey, 10, 2, ink);
+            continue;
+        }
+        canvas_disc(c, ex + f * 2.0f, ey - 1, 2.6f, ink, 256); /* looking at the pipe */
+        if (mood == CROC_SAD || mood == CROC_UPSET) {          /* heavy lids, brows */
+            canvas_fill(c, (int)ex - 6, (int)ey - 6, 12, 4, skin);
+            for (int k = 0; k < 5; k++)
+                canvas_fill(c, (int)ex - 5 + k * 2, (int)ey - 9 + (mood == CROC_UPSET ? (e ? 4 - k : k) : k / 2) / 2,
+                            3, 2, ink);
+        }
+    }
+    if (mood == CROC_SAD) /* a tear */
+        canvas_disc(c, (float)(hx - f * 2), (float)(hy - 8 + (frame / 3) % 14), 2.0f, RGB(150, 210, 255), 230);
+}
+
+static void say(Canvas *c, int x, int y, const char *msg, uint32_t fill, int left)
+{
+    int w = canvas_text_width(msg, 2) + 20;
+    if (left)
+        x += 200 - w;
+    if (x + w > WIN_W - 4)
+        x = WIN_W - 4 - w;
+    if (x < 4)
+        x = 4;
+    canvas_panel(c, x, y, w, 28, fill, 240, RGB(30, 30, 40));
+    canvas_text(c, x + 10, y + 7, 2, RGB(30, 30, 40), msg);
+}
+
+static float splash_rand(Renderer *r)
+{
+    uint32_t x = r->splash_rng ? r->splash_rng : 0x1234567u;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    r->splash_rng = x;
+    return (x >> 8) * (1.0f / 16777216.0f);
+}
+
+static void draw_bath(Renderer *r, const Play *p)
+{
+    Canvas *c = &r->c;
+    const Level *L = p->lvl;
+    if (r->bath_for != p || p->collected < r->bath_last) {
+        r->bath_for = p;
+        r->bath_last = p->collected;
+        r->bath_flow = 0;
+        r->bath_level = p->collected >= L->goal ? 1.0f : (float)p->collected / L->goal;
+        r->bath_flow = (float)p->inflow;
+        r->bath_frame = p->frame;
+        r->splash_n = 0;
+    }
+    /* the bathroom: tiles under the rock */
+    for (int y = BATH_Y; y < WIN_H; y++)
+        for (int x = 0; x < WIN_W; x++) {
+            int tx = x % 32, ty = (y - BATH_Y) % 32;
+            uint32_t t = ((x / 32 + (y - BATH_Y) / 32) & 1) ? RGB(58, 74, 92) : RGB(66, 84, 104);
+            if (tx == 0 || ty == 0)
+                t = RGB(40, 50, 64);
+            c->px[(size_t)y * WIN_W + x] = t;
+        }
+    canvas_fill(c, 0, BATH_Y, WIN_W, 3, RGB(20, 18, 24));
+    int px0, px1;
+    pipe_end(L, &px0, &px1);
+    int pcx = (px0 + px1) / 2;
+    /* the pipe comes through the ceiling and ends in a spout */
+    int pw = px1 - px0 - 24;
+    if (pw < 16)
+        pw = 16;
+    int spout_y = BATH_Y + 14;
+    for (int x = pcx - pw / 2; x < pcx + pw / 2; x++) {
+        float t = (float)(x - (pcx - pw / 2)) / pw;
+        uint32_t col = color_scale(RGB(96, 150, 128), (int)((0.45f + 0.75f * sinf(3.14159f * t)) * 256));
+        canvas_fill(c, x, BATH_Y, 1, spout_y - BATH_Y, col);
+    }
+    canvas_fill(c, pcx - pw / 2 - 4, spout_y - 4, pw + 8, 6, RGB(70, 110, 96));
+    /* the tub */
+    /* the tub: the water falls into one end, the croc lies at the other */
+    int tw = 320, th = 58;
+    int croc_s = 6, croc_w = 24 * croc_s;
+    int croc_right = pcx - 70 + tw <= WIN_W - 6;
+    int tx = croc_right ? pcx - 70 : pcx + 70 - tw;
+    if (tx < 6)
+        tx = 6;
+    int ty = WIN_H - th - 6;
+    int croc_x = croc_right ? tx + tw - croc_w - 12 : tx + 12;
+    CrocMood mood = CROC_WAITING;
+    if (p->state == PLAY_WON)
+        mood = CROC_HAPPY;
+    else if (p->poison_in_pipe > 0)
+        mood = CROC_UPSET;
+    else if (p->state == PLAY_LOST)
+        mood = CROC_SAD;
+    int since = p->state != PLAY_RUNNING ? p->frame - p->end_frame : 0;
+    int bob = mood == CROC_HAPPY ? (int)(-6 * fabsf(sinf(since * 0.15f))) : (int)(2 * sinf(r->anim * 0.05f));
+    int croc_y = ty - 5 * croc_s + bob; /* eyes and snout above the rim */
+    if (croc_y < spout_y + 4)
+        croc_y = spout_y + 4;
+    int facing = pcx < croc_x + croc_w / 2 ? -1 : 1; /* towards the pipe */
+    draw_croc_side(c, croc_x + croc_w / 2 - facing * 16, ty - 2, facing, mood, p->frame + 40, bob);
+
+    /* water: the level the pipe has delivered, rising smoothly */
+    float goal = (float)L->goal;
+    float want = p->collected >= L->goal ? 1.0f : p->collected / goal;
+    /* frames since the last drawing: a headless screenshot draws only once */
+    int dt = p->frame - r->bath_frame;
+    if (dt < 1)
+        dt = 1;
+    r->bath_frame = p->frame;
+    r->bath_level += (want - r->bath_level) * (1.0f - powf(0.92f, (float)dt));
+    int arrived = p->inflow;
+    r->bath_last = p->collected;
+    float k = powf(0.85f, (float)dt);
+    r->bath_flow = r->bath_flow * k + (1.0f - k) * (float)arrived;
+    int inner = th - 8;
+    int wl = (int)(inner * r->bath_level + 0.5f);
+    int poison = p->poison_in_pipe > 0;
+    if (poison && wl < 10)
+        wl = 10; /* the poison that came down */
+    uint32_t wtop = poison ? RGB(206, 112, 232) : RGB(120, 200, 255), wdeep = poison ? RGB(110, 30, 150) : RGB(30, 100, 210);
+    for (int y = 0; y < wl; y++) {
+        int yy = ty + th - 4 - wl + y;
+        int wave = y == 0 ? (int)(2 * sinf(r->anim * 0.15f)) : 0;
+        canvas_blend(c, tx + 6, yy + wave, tw - 12, 1, mixf(wtop, wdeep, (float)y / (inner + 1)), 200);
+    }
+    /* the stream from the spout while water arrives, and its splashes */
+    int surface = ty + th - 4 - wl;
+    if (r->bath_flow > 0.2f) {
+        int sw = (int)(3 + r->bath_flow * 1.5f);
+        if (sw > pw - 4)
+            sw = pw - 4;
+        canvas_blend(c, pcx - sw / 2, spout_y + 2, sw, surface - spout_y - 2, poison ? RGB(170, 80, 210) : RGB(90, 180, 250),
+                     210);
+        int spawn = arrived > 0 ? 1 + arrived / 6 : 0;
+        for (int k = 0; k < spawn && r->splash_n < BATH_SPLASH_MAX; k++) {
+            float *d = r->splash[r->splash_n++];
+            d[0] = pcx + (splash_rand(r) - 0.5f) * sw;
+            d[1] = (float)surface;
+            d[2] = (splash_rand(r) - 0.5f) * 5.0f;
+            d[3] = -1.5f - 3.0f * splash_rand(r);
+            d[4] = 20 + 10 * splash_rand(r);
+        }
+    }
+    for (int k = 0; k < r->splash_n;) {
+        float *d = r->splash[k];
+        d[0] += d[2];
+        d[1] += d[3];
+        d[3] += 0.35f;
+        d[4] -= 1;
+        if (d[4] <= 0 || d[1] > surface + 2) {
+            memcpy(d, r->splash[--r->splash_n], sizeof r->splash[0]);
+            continue;
+        }
+        canvas_disc(c, d[0], d[1], 2.0f, poison ? RGB(220, 150, 240) : RGB(190, 230, 255), 230);
+        k++;
+    }
+    /* the tub's rim and feet, over the water */
+    canvas_fill(c, tx, ty, tw, 5, RGB(240, 240, 248));
+    canvas_fill(c, tx, ty, 5, th, RGB(226, 226, 236));
+    canvas_fill(c, tx + tw - 5, ty, 5, th, RGB(226, 226, 236));
+    canvas_fill(c, tx + 4, ty + th - 5, tw - 8, 5, RGB(210, 210, 222));
+    canvas_fill(c, tx + 12, ty + th, 10, 6, RGB(200, 180, 90));
+    canvas_fill(c, tx + tw - 22, ty + th, 10, 6, RGB(200, 180, 90));
+    /* how full, beside the tub */
+    char buf[48];
+    int pct = (int)(100L * (p->collected > L->goal ? L->goal : p->collected) / L->goal);
+    snprintf(buf, sizeof buf, "bath %d%%", pct);
+    /* the label and the croc's words go on the side of the tub with more room */
+    int left = tx > WIN_W - tx - tw;
+    int lx = left ? tx - 16 - canvas_text_width(buf, 2) : tx + tw + 16;
+    canvas_text_shadow(c, lx, BATH_Y + 80, 2, RGB(220, 236, 255), buf);
+
+    /* the croc's reaction */
+    int bx = left ? tx - 16 - 200 : tx + tw + 16, by = BATH_Y + 34;
+    if (mood == CROC_HAPPY) {
+        say(c, bx, by, p->collected >= L->goal ? "Aaah! Full bath!" : "Aaah!", RGB(255, 248, 210), left);
+        for (int k = 0; k < 6; k++) { /* sparkles */
+            float a = since * 0.08f + k * 1.047f;
+            float rx = croc_x + croc_w / 2 + cosf(a) * (40 + 6 * sinf(since * 0.2f)), ry = croc_y + 10 + sinf(a) * 18;
+            canvas_disc(c, rx, ry, 2.5f, RGB(255, 240, 140), 230);
+        }
+    } else if (mood == CROC_UPSET) {
+        say(c, bx, by, "Yuck! Poison!", RGB(236, 200, 255), left);
+    } else if (mood == CROC_SAD) {
+        say(c, bx, by, "No bath today...", RGB(220, 220, 230), left);
+    } else if (r->bath_flow > 0.5f) {
+        say(c, bx, by, "Splash!", RGB(210, 236, 255), left);
     }
 }
 
@@ -619,6 +1036,7 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
     draw_sand_grains(r, p);
     draw_inlet(r, p);
     draw_spouts(r, p);
+    draw_switches(r, p);
     draw_ducks(r, p);
     if (h->cursor && p->state == PLAY_RUNNING) {
         float cx = h->cursor_x * CELLS_PER_CHAR * PX_PER_CELL, cy = h->cursor_y * CELLS_PER_CHAR * PX_PER_CELL + HUD_H;
@@ -627,6 +1045,7 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
                     h->digging ? 220 : 150);
     }
     draw_hud(r, p, h);
+    draw_bath(r, p);
     draw_overlays(r, p, h);
 }
 
@@ -656,6 +1075,8 @@ static MenuLayout menu_layout(int count)
     m.tw = tw;
     m.th = th;
     m.row_h = th + 40;
+    if (avail > rows * m.row_h)
+        m.y0 += (avail - rows * m.row_h) / 2; /* centred in the room left */
     m.x0 = (WIN_W - (m.cols * m.tw + (m.cols - 1) * m.gap_x)) / 2;
     return m;
 }
@@ -681,7 +1102,11 @@ static uint32_t map_color(char ch, int x, int y)
     case MAP_SAND: return RGB(226 + n / 2, 186 + n, 110);
     case MAP_WATER: return RGB(50, 140 + n, 240);
     case MAP_POISON: return RGB(160, 60, 200);
-    default: return RGB(48 + n / 2, 34, 34);
+    case MAP_ALGAE: return RGB(60, 150, 70);
+    default:
+        if (LEVEL_GATE_OF(ch))
+            return (x + y) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);
+        return RGB(48 + n / 2, 34, 34);
     }
 }
 
@@ -713,7 +1138,8 @@ static void make_thumb(Renderer *r, int i, const Level *L, int tw, int th)
         }
 }
 
-void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int sel, int hover)
+void render_menu(Renderer *r, const Level *levels, int count, const Progress *prog, int unlocked, int sel,
+                 int hover, const char *note)
 {
     Canvas *c = &r->c;
     r->anim++;
@@ -743,7 +1169,7 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
 
     for (int i = 0; i < count; i++) {
         int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
-        int locked = i + 1 > prog->unlocked;
+        int locked = i + 1 > unlocked;
         uint32_t border = i == sel ? RGB(255, 220, 90) : i == hover ? RGB(200, 220, 255) : RGB(20, 14, 22);
         canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + 32, border);
         canvas_fill(c, tx, ty, m.tw, m.th + 26, RGB(34, 26, 40));
@@ -766,7 +1192,59 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
         for (int d = 0; d < LEVEL_DUCKS; d++)
             canvas_duck(c, tx + m.tw - 52 + d * 17, ty + m.th + 7, 1, best > d ? 1 : 0);
     }
+    if (note && note[0]) {
+        /* in place of the footer */
+        int w = canvas_text_width(note, 2) + 36;
+        canvas_panel(c, (WIN_W - w) / 2, WIN_H - 62, w, 36, RGB(60, 30, 24), 236, RGB(255, 190, 120));
+        canvas_text_centered(c, WIN_W / 2, WIN_H - 51, 2, RGB(255, 236, 200), note);
+        return;
+    }
     canvas_text_centered(c, WIN_W / 2, WIN_H - 46, 1, RGB(230, 220, 210),
-                         "Click a level (or arrows + Enter).  In a level: hold the left mouse button to dig,  "
-                         "R restart,  Space pause,  N/P next/previous,  Esc menu.");
+                         "Click a level (or arrows + Enter).  In a level: hold the left button to dig,  R restart,  "
+                         "Space pause,  N/P next/previous,  M mute,  -/+ volume,  Esc menu.");
+}
+
+void render_end(Renderer *r, const Level *levels, int count, const Progress *prog)
+{
+    Canvas *c = &r->c;
+    r->anim++;
+    if (count > MENU_MAX)
+        count = MENU_MAX;
+    for (int y = 0; y < WIN_H; y++) {
+        int ty = y < FIELD_H ? y : FIELD_H - 1;
+        for (int x = 0; x < WIN_W; x++)
+            c->px[(size_t)y * WIN_W + x] = color_scale(r->tex_bg[(size_t)ty * FIELD_W + x], 170);
+    }
+    /* the croc in its full bath, with bubbles */
+    int bx = WIN_W / 2 - 120, by = 130;
+    draw_croc(c, bx, by + (int)(3 * sinf(r->anim * 0.08f)), 10);
+    for (int k = 0; k < 14; k++) {
+        float t = (float)((r->anim + k * 37) % 120) / 120.0f;
+        float x = bx + 10 + (float)((k * 53) % 220), y = by + 70 - t * 80;
+        canvas_ring(c, x, y, 3 + (k % 3), 1.5f, RGB(220, 240, 255), (int)(220 * (1 - t)));
+    }
+    int ducks = 0, all = 0;
+    for (int i = 0; i < count; i++) {
+        all += LEVEL_DUCKS;
+        ducks += prog->best[i] > 0 ? prog->best[i] : 0;
+    }
+    canvas_text_shadow(c, WIN_W / 2 - canvas_text_width("ALL LEVELS CLEAR!", 5) / 2, 30, 5, RGB(120, 220, 255),
+                       "ALL LEVELS CLEAR!");
+    canvas_text_centered(c, WIN_W / 2, 92, 2, RGB(255, 236, 200), "The croc's bath is full. Thank you for digging!");
+    char buf[96];
+    snprintf(buf, sizeof buf, "Ducks: %d of %d", ducks, all);
+    canvas_text_centered(c, WIN_W / 2, 276, 3, RGB(255, 230, 130), buf);
+    /* every level's best */
+    int cols = count <= 12 ? 4 : 6, cw = 220;
+    int x0 = (WIN_W - cols * cw) / 2;
+    for (int i = 0; i < count; i++) {
+        int x = x0 + (i % cols) * cw, y = 320 + (i / cols) * 30;
+        snprintf(buf, sizeof buf, "%2d %.14s", i + 1, levels[i].name);
+        canvas_text_shadow(c, x, y + 4, 1, RGB(230, 220, 210), buf);
+        for (int d = 0; d < LEVEL_DUCKS; d++)
+            canvas_duck(c, x + 150 + d * 18, y, 1, prog->best[i] > d ? 1 : 0);
+    }
+    const char *more = ducks < all ? "Missed a duck? Every level stays open for another go." : "Every duck found!";
+    canvas_text_centered(c, WIN_W / 2, WIN_H - 74, 2, RGB(220, 220, 230), more);
+    canvas_text_centered(c, WIN_W / 2, WIN_H - 46, 2, RGB(255, 255, 255), "Click or press Enter for the menu");
 }

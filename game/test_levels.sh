@@ -1,6 +1,8 @@
 #!/bin/sh
 # TaiCro level tests: every level must be WON by replaying its reference solution
-# (levels/NN.solution) and must NOT be won when nobody digs (negative control).
+# (levels/NN.solution) and must NOT be won when nobody digs (negative control);
+# a level's NN.naive replay (the obvious straight dig), where there is one, must
+# not collect all three ducks.
 # Usage: game/test_levels.sh path/to/taicro levels-dir
 # Runs one single-threaded headless game per CPU at a time (OMP_NUM_THREADS=1):
 # on a busy 2-core machine that beats two OpenMP threads per game.
@@ -20,6 +22,14 @@ run_one() { # kind level-file
         rc=$?
         if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
         echo "$st $base solution (exit $rc, must be 0): $(tail -n 1 "$OUT/$base.$kind.log")" > "$OUT/$base.$kind"
+    elif [ "$kind" = naive ]; then
+        OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" --replay "$DIR/$base.naive" \
+            > "$OUT/$base.$kind.log" 2>&1
+        rc=$?
+        # exit 0 (won) or 1 (not won) both do, but not with 3 ducks; 2 is an error
+        if [ $rc -le 1 ] && grep -q "^level .* ducks [0-2]/3" "$OUT/$base.$kind.log"; then st=ok; else st=FAIL; fi
+        echo "$st $base naive dig (exit $rc, fewer than 3 ducks): $(grep '^level' "$OUT/$base.$kind.log")" \
+            > "$OUT/$base.$kind.none"
     else
         OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" > "$OUT/$base.$kind.log" 2>&1
         rc=$?
@@ -34,7 +44,9 @@ n=0
 for lvl in "$DIR"/*.level; do
     [ -f "$lvl" ] || continue
     n=$((n + 1))
-    for kind in solution none; do
+    kinds="solution none"
+    [ -f "$DIR/$(basename "$lvl" .level).naive" ] && kinds="$kinds naive"
+    for kind in $kinds; do
         run_one "$kind" "$lvl" &
         while [ "$(jobs -p | wc -l)" -ge "$JOBS" ]; do sleep 0.2; done
     done
@@ -42,18 +54,77 @@ done
 # The interactive input path: the solution of level 1 fed in as SDL mouse
 # events to a real (dummy-driver) window must win, and the recording the game
 # makes of that play must win again as a headless replay.
+# Its sound goes to SDL's "disk" audio driver (a file of 16-bit samples), which
+# must hold more than silence.
 (
-    SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 1 --inject "$DIR/01.solution" \
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=disk SDL_DISKAUDIOFILE="$OUT/sound.raw" \
+        OMP_NUM_THREADS=1 \
+        "$TAICRO" --levels "$DIR" --level 1 --inject "$DIR/01.solution" \
         --record "$OUT/rec01.script" --no-save > "$OUT/inject.log" 2>&1
     rc=$?
     if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
     echo "$st 01 mouse events in a window (exit $rc, must be 0) $(tail -n 1 "$OUT/inject.log")" > "$OUT/zz-input.none"
+    loud=$(tr -d '\000' < "$OUT/sound.raw" 2>/dev/null | wc -c)
+    if grep -q '^audio: 22050 Hz' "$OUT/inject.log" && [ "$loud" -gt 20000 ]; then st=ok; else st=FAIL; fi
+    echo "$st 01 sound: $(grep '^audio' "$OUT/inject.log"), $loud non-zero bytes of samples" >> "$OUT/zz-input.none"
     OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level 1 --replay "$OUT/rec01.script" > "$OUT/rec.log" 2>&1
     rc=$?
     if [ $rc -eq 0 ] && [ "$(grep -c up "$OUT/rec01.script")" -ge 1 ]; then st=ok; else st=FAIL; fi
     echo "$st 01 replay of the window's recording (exit $rc, must be 0): $(tail -n 1 "$OUT/rec.log")" >> "$OUT/zz-input.none"
 ) &
+# The "stuck? R to retry" prompt: after a dig that leads nowhere and the water
+# at rest it must come up; with the solution being dug it must not before the win.
+(
+    printf '10 88 6\n12 88 6\n12 up\n' > "$OUT/deadend.script"
+    OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level 1 --replay "$OUT/deadend.script" --frames 400 \
+        > "$OUT/stuck.log" 2>&1
+    if grep -q '^stuck prompt from frame' "$OUT/stuck.log"; then st=ok; else st=FAIL; fi
+    echo "$st 01 stuck prompt after a dead-end dig: $(grep '^stuck' "$OUT/stuck.log" || echo none)" > "$OUT/zz-stuck.none"
+) &
+# No audio device: the game plays on silently with one line of explanation and
+# nothing on stderr; --no-audio opens none at all.
+(
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=no-such-driver OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 1 \
+        --frames 20 --no-save > "$OUT/silent.log" 2> "$OUT/silent.err"
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q 'playing silently' "$OUT/silent.log" && [ ! -s "$OUT/silent.err" ]; then st=ok; else st=FAIL; fi
+    echo "$st no audio device (exit $rc, must be 0, stderr empty): $(grep '^audio' "$OUT/silent.log")" > "$OUT/zz-sound.none"
+    XDG_DATA_HOME="$OUT/xdg" SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=disk SDL_DISKAUDIOFILE="$OUT/none.raw" \
+        OMP_NUM_THREADS=1 "$TAICRO" \
+        --levels "$DIR" --level 1 --frames 20 --no-save --no-audio > "$OUT/noaudio.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q '^audio: off' "$OUT/noaudio.log" && [ ! -e "$OUT/none.raw" ]; then st=ok; else st=FAIL; fi
+    echo "$st --no-audio opens no device (exit $rc): $(grep '^audio' "$OUT/noaudio.log")" >> "$OUT/zz-sound.none"
+) &
+# The progress file in a window: a damaged one is renamed aside with a warning
+# and what could be read of it saved again, cleanly; a locked level is refused,
+# and --unlock-all plays it.
+(
+    P="$OUT/prog"
+    mkdir -p "$P/taicro"
+    printf 'unlocked 2\nbest 1 3\nthis is not progress\n' > "$P/taicro/progress.txt"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 2 --frames 5 \
+        --no-audio > "$OUT/damaged.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ] && grep -q 'is damaged (line 3: not a progress line); kept it as' "$OUT/damaged.log" &&
+        [ -f "$P/taicro/progress.txt.damaged" ] && grep -q '^unlocked 2$' "$P/taicro/progress.txt" &&
+        ! grep -q 'not progress' "$P/taicro/progress.txt"; then st=ok; else st=FAIL; fi
+    echo "$st damaged progress file kept aside (exit $rc): $(grep -o 'kept it as [^ ]*' "$OUT/damaged.log")" \
+        > "$OUT/zz-progress.none"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
+        --no-audio > "$OUT/locked.log" 2>&1
+    rc=$?
+    if [ $rc -eq 2 ] && grep -q 'level 3 is locked: win level 2 first' "$OUT/locked.log"; then st=ok; else st=FAIL; fi
+    echo "$st --level 3 with 2 levels unlocked is refused (exit $rc, must be 2)" >> "$OUT/zz-progress.none"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
+        --no-audio --unlock-all > "$OUT/unlocked.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
+    echo "$st --level 3 --unlock-all plays (exit $rc, must be 0)" >> "$OUT/zz-progress.none"
+) &
 wait
+if grep -q '^stuck prompt' "$OUT/01.solution.log"; then st=FAIL; else st=ok; fi
+echo "$st 01 no stuck prompt while the solution wins" >> "$OUT/zz-stuck.none"
 if [ "$n" -lt 12 ]; then
     echo "FAIL: only $n levels in $DIR (at least 12 expected)"
     exit 1
