@@ -15,8 +15,9 @@
  *     same solid map, and it leaves a last-error message;
  *   - every particle is finite and inside a free cell of the domain interior;
  *   - the count never exceeds the capacity; counts agree between queries;
- *   - a step returns substeps >= 0 or an error; after MPM_ERR_UNSTABLE the
- *     state is still finite and inside;
+ *   - a step returns substeps >= 0 or an error; after MPM_ERR_UNSTABLE (or
+ *     MPM_ERR_STOPPED, by a progress callback) the state is still finite and
+ *     inside;
  *   - a snapshot restores to the same hash, and a restore of edited or cut
  *     bytes either fails and changes nothing or gives a world that passes
  *     every oracle above;
@@ -109,6 +110,16 @@ static mpmMaterialDef random_material(In *in) {
             __builtin_trap();                                                                       \
         }                                                                                           \
     } while (0)
+
+/* A step's progress callback that asks to stop at its calls[1]-th call. */
+static int stop_progress(void *user, double done, double total) {
+    int *calls = user;
+    if (!(done > 0.0 && done <= total)) {
+        fprintf(stderr, "fuzz_api oracle failed: progress done %g of %g\n", done, total);
+        __builtin_trap();
+    }
+    return ++calls[0] >= calls[1];
+}
 
 /* Scratch buffers, sized per input by the world's capacity and grid. */
 #define MAXCAP 4096  /* capacity of the small worlds */
@@ -289,8 +300,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             const float *pp = (how & 3) == 3 ? NULL : pts, *vv = (how & 4) ? NULL : vel;
             if (cnt > 40) cnt = (how & 8) ? cnt : 40; /* a count above the buffer only if capacity catches it */
             if (cnt > 40 && cnt <= got.capacity - n0) cnt = 40;
-            if (code == 0) r = mpm_particles_add(w, mat, cnt, pp, vv);
-            else r = mpm_particles_add_with_volume(w, mat, cnt, pp, vv, fval(&in, 1e-8f, 1e-2f));
+            if (code == 0 && (how & 16)) { /* a material and a volume per particle (add_each) */
+                uint8_t pm[40];
+                float pv[40];
+                for (int i = 0; i < k; i++) pm[i] = (uint8_t)ival(&in, -1, 16), pv[i] = fval(&in, 1e-8f, 1e-2f);
+                r = mpm_particles_add_each(w, cnt, pp, vv, (how & 32) ? NULL : pm, (how & 64) ? NULL : pv);
+            } else if (code == 0) {
+                r = mpm_particles_add(w, mat, cnt, pp, vv);
+            } else {
+                r = mpm_particles_add_with_volume(w, mat, cnt, pp, vv, fval(&in, 1e-8f, 1e-2f));
+            }
             if (r >= 0) ORACLE(r == cnt && mpm_particles_count(w, MPM_MASK_ALL) == n0 + cnt);
             break;
         }
@@ -419,7 +438,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             float dt = dts[u8(&in) % 10];
             if (huge && n0 > 20000) break; /* keep each input fast */
             if (budget <= 0) break;
-            r = mpm_world_step(w, dt);
+            int stop_after = (int)(u8(&in) % 8); /* 1..7: a progress callback that stops the step */
+            if (stop_after) {
+                int calls[2] = {0, stop_after};
+                r = mpm_world_step_with_progress(w, dt, stop_progress, calls, 0.0);
+                if (r == MPM_ERR_STOPPED) ORACLE(calls[0] == stop_after);
+                if (r == MPM_ERR_STOPPED) is_step = 2; /* a stopped step keeps its substeps */
+            } else {
+                r = mpm_world_step(w, dt);
+            }
             if (r > 0) budget -= (long long)r * (n0 > 0 ? n0 : 1);
             if (r >= 0) ORACLE(r <= got.max_substeps);
             if (!(dt > 0.0f) || !isfinite(dt)) ORACLE(r == MPM_ERR_INVALID);
@@ -434,7 +461,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             switch (q) {
             case 0: r = mpm_particles_get_positions(w, u8(&in) == 1 ? NULL : fbuf, max); break;
             case 1: r = mpm_particles_get_velocities(w, fbuf, max); break;
-            case 2: r = mpm_particles_get_materials(w, bbuf, max); break;
+            case 2: {
+                r = mpm_particles_get_materials(w, bbuf, max);
+                if (r >= 0 && u8(&in) & 1) { /* ids: each below the next to give, none twice */
+                    uint32_t *ids = malloc(sizeof(uint32_t) * (size_t)(r > 0 ? r : 1));
+                    ORACLE(ids && mpm_particles_get_ids(w, ids, r) == r);
+                    for (int i = 0; i < r; i++)
+                        for (int j2 = i + 1; j2 < r && j2 < i + 64; j2++) ORACLE(ids[i] != ids[j2]);
+                    free(ids);
+                }
+                break;
+            }
             case 3: r = mpm_particles_get_j(w, fbuf, max); break;
             case 4: r = mpm_particles_get_deformation(w, fbuf, max / 2); break;
             case 5: r = huge ? 0 : mpm_grid_mass(w, mask, fbuf, (size_t)(u8(&in) < 32 ? 10 : cells_n)); break;
@@ -467,7 +504,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         }
         }
         /* failure changes nothing (a failed step may have taken substeps before it failed) */
-        if (r < 0 && !(is_step && r == MPM_ERR_UNSTABLE)) {
+        if (r < 0 && !(is_step && r == MPM_ERR_UNSTABLE) && is_step != 2) {
             ORACLE(mpm_world_hash(w) == h0);
             ORACLE(mpm_particles_count(w, MPM_MASK_ALL) == n0);
             if (!huge) ORACLE(mpm_solid_get_map(w, map1, cells_n) == MPM_OK && memcmp(map0, map1, cells_n) == 0);

@@ -45,7 +45,7 @@ from __future__ import annotations
 from ._checks import ArrayLike, Number  # noqa: F401  (type aliases of the signatures)
 from ._mpm_cffi import ffi, lib
 from .errors import (CapacityError, InvalidArgumentError, MaterialError, MpmError, NullArgumentError,
-                     OutOfDomainError, OutOfMemoryError, SimulationUnstable, Status, _error_for)  # noqa: F401
+                     OutOfDomainError, OutOfMemoryError, SimulationUnstable, Status, StepStopped, _error_for)  # noqa: F401
 from .masks import (ALL, JELLY, MASK_ALL, MAX_MATERIALS, SAND, SNOW, SOLID_ANY, SOLID_BORDER, WATER, Mask,
                     MaskLike, MaterialId, SolidMask, WhereLike, mask, solid_mask)  # noqa: F401
 from .materials import Material, Model
@@ -82,6 +82,7 @@ __all__ = [
     "MaterialError",
     "OutOfMemoryError",
     "SimulationUnstable",
+    "StepStopped",
 ]
 
 

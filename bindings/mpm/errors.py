@@ -22,6 +22,7 @@ class Status(enum.IntEnum):
     ERR_MATERIAL = lib.MPM_ERR_MATERIAL
     ERR_NOMEM = lib.MPM_ERR_NOMEM
     ERR_UNSTABLE = lib.MPM_ERR_UNSTABLE
+    ERR_STOPPED = lib.MPM_ERR_STOPPED
 
 
 class MpmError(Exception):
@@ -98,6 +99,12 @@ class SimulationUnstable(MpmError, RuntimeError):
     status = lib.MPM_ERR_UNSTABLE
 
 
+class StepStopped(MpmError):
+    """``MPM_ERR_STOPPED``: a step's progress callback stopped it; the substeps taken are kept."""
+
+    status = lib.MPM_ERR_STOPPED
+
+
 _ERRORS = {
     cls.status: cls
     for cls in (
@@ -108,6 +115,7 @@ _ERRORS = {
         MaterialError,
         OutOfMemoryError,
         SimulationUnstable,
+        StepStopped,
     )
 }
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import operator
+import os
 import sys
 import threading
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
@@ -13,7 +14,7 @@ import numpy as np
 from ._checks import (_INT_MAX, _INT_MIN, _U32_MAX, ArrayLike, _f32_shortest, _finite, _integer, _points,
                       _positive, _real)
 from ._mpm_cffi import ffi, lib
-from .errors import InvalidArgumentError, NullArgumentError, _error_for, _status_name
+from .errors import InvalidArgumentError, MaterialError, NullArgumentError, StepStopped, _error_for, _status_name
 from .masks import (MASK_ALL, MAX_MATERIALS, SOLID_ANY, SOLID_BORDER, WATER, MaskLike, WhereLike, _as_where,
                     _mask, _material_id)
 from .materials import Material
@@ -106,7 +107,13 @@ class World:
     Particle order: the library keeps particles sorted by spatial block, so
     :meth:`step` may permute them; rows of :meth:`positions`,
     :meth:`velocities`, :meth:`materials`, ... read between two steps line up
-    with each other, but a row index is not a stable particle identity.
+    with each other, but a row index is not a stable particle identity:
+    :meth:`ids` is.
+
+    Copies: ``copy.copy``, ``copy.deepcopy`` and pickle give an independent
+    world through a snapshot of the whole state (:meth:`snapshot`), which
+    steps bit-identically to the original; :meth:`save` and :meth:`load`
+    keep one in a file.
 
     Use as a context manager to free the C world deterministically::
 
@@ -221,25 +228,69 @@ class World:
         # use len(world) for the particle count and world.closed for the state.
         return True
 
-    # A World owns a C pointer: a shallow copy would share it (closing one frees
-    # the other's world) and the C API has no snapshot to deep-copy or pickle.
-    _NO_COPY = ("mpm.World cannot be copied or pickled yet: the C library has no "
-                "world snapshot; create a new World and re-add its particles instead")
+    # snapshots -----------------------------------------------------------------
+    def snapshot(self) -> bytes:
+        """The world's whole state as bytes (``mpm_world_snapshot``: versioned and
+        checksummed, in this machine's byte order)."""
+        with self._lock:
+            w = self._ptr()
+            n = lib.mpm_world_snapshot_size(w)
+            buf = ffi.new("unsigned char[]", n)
+            self._check(lib.mpm_world_snapshot(w, buf, n))
+            return bytes(ffi.buffer(buf, n))
 
-    def __copy__(self):
-        raise TypeError(self._NO_COPY)
+    @classmethod
+    def from_snapshot(cls, data: bytes) -> "World":
+        """A new world from :meth:`snapshot`'s bytes.
 
-    def __deepcopy__(self, memo):
-        raise TypeError(self._NO_COPY)
+        Raises:
+            InvalidArgumentError: the bytes are not a whole, valid snapshot.
+            TypeError: ``data`` is not bytes-like.
+        """
+        view = memoryview(data).cast("B")
+        out = ffi.new("mpmWorld **")
+        rc = lib.mpm_world_create_from_snapshot(ffi.from_buffer(view), len(view), out)
+        if rc < 0:
+            raise _error_for(rc, "not a valid world snapshot (bad, truncated or from another format)"
+                             if rc == lib.MPM_ERR_INVALID else "could not create the world (%s)" % _status_name(rc))
+        self = cls.__new__(cls)
+        self._lock = threading.Lock()
+        self._world = ffi.gc(out[0], _destructor())
+        self._def = ffi.new("mpmWorldDef *")
+        self._check(lib.mpm_world_get_def(self._world, self._def))
+        self._size = (int(self._def.grid_width), int(self._def.grid_height))
+        return self
 
-    def __reduce_ex__(self, protocol):
-        raise TypeError(self._NO_COPY)
+    def restore(self, data: bytes) -> None:
+        """Replace this world's whole state by a snapshot's; on an error it is unchanged."""
+        view = memoryview(data).cast("B")
+        with self._lock:
+            self._check(lib.mpm_world_restore(self._ptr(), ffi.from_buffer(view), len(view)))
+            self._check(lib.mpm_world_get_def(self._world, self._def))
+            self._size = (int(self._def.grid_width), int(self._def.grid_height))
+
+    def save(self, path: Union[str, os.PathLike]) -> None:
+        """Write :meth:`snapshot` to a file."""
+        data = self.snapshot()
+        with open(path, "wb") as f:
+            f.write(data)
+
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "World":
+        """A world from a file :meth:`save` wrote."""
+        with open(path, "rb") as f:
+            return cls.from_snapshot(f.read())
+
+    def __copy__(self) -> "World":
+        # a copy of a handle must not share the C world (closing one would free
+        # the other's): a copy is an independent world, as a deep copy is
+        return World.from_snapshot(self.snapshot())
+
+    def __deepcopy__(self, memo) -> "World":
+        return World.from_snapshot(self.snapshot())
 
     def __reduce__(self):
-        raise TypeError(self._NO_COPY)
-
-    def __getstate__(self):
-        raise TypeError(self._NO_COPY)
+        return (World.from_snapshot, (self.snapshot(),))
 
     # internals -------------------------------------------------------------------
     def _ptr(self):
@@ -348,10 +399,20 @@ class World:
         self._call(lib.mpm_world_set_material, mid, c)
 
     # simulation ----------------------------------------------------------------------
-    def step(self, dt: float) -> int:
+    #: seconds between the step's checks for Ctrl-C and calls of its progress callback
+    PROGRESS_INTERVAL = 0.05
+
+    def step(self, dt: float, progress: Optional[Any] = None) -> int:
         """Advance the world by ``dt`` seconds (> 0) in as many substeps as stability needs.
 
         The GIL is released while C runs, so other Python threads keep going.
+        Between substeps, every :attr:`PROGRESS_INTERVAL` seconds, the step
+        takes the GIL back for a moment: Ctrl-C (any signal handler's
+        exception) then stops it after the substep under way and is raised
+        here, and ``progress(done, total)`` is called with the simulated
+        seconds so far and ``dt``; if it returns True the step stops there
+        (:class:`StepStopped`). Either way the substeps taken are kept. The
+        callback must not call this world.
 
         Returns:
             the number of substeps taken (0 for an empty world, which only
@@ -360,9 +421,27 @@ class World:
         Raises:
             InvalidArgumentError: ``dt`` is not finite and > 0.
             SimulationUnstable: the step could not keep the state finite.
+            StepStopped: ``progress`` returned True.
+            KeyboardInterrupt: Ctrl-C during the step (or what the callback raised).
         """
         t = _positive("dt", dt)
-        return self._call(lib.mpm_world_step, t)
+        raised = []
+
+        def on_progress(user, done, total):
+            if progress is not None and progress(done, total) is True:
+                return 1
+            return 0
+
+        def on_error(exc_type, exc, tb):
+            raised.append(exc if exc is not None else exc_type())
+            return 1
+
+        cb = ffi.callback("int(void *, double, double)", on_progress, onerror=on_error)
+        with self._lock:
+            rc = lib.mpm_world_step_with_progress(self._ptr(), t, cb, ffi.NULL, self.PROGRESS_INTERVAL)
+            if raised:
+                raise raised[0]
+            return self._check(rc)
 
     def stable_substep(self) -> float:
         """Size of the next substep the stability bound allows, s."""
@@ -427,16 +506,18 @@ class World:
         self,
         xy: ArrayLike,
         velocities: Optional[ArrayLike] = None,
-        material: int = WATER,
-        volume: Optional[float] = None,
+        material: Union[int, ArrayLike] = WATER,
+        volume: Union[None, float, ArrayLike] = None,
     ) -> int:
         """Add particles at the rows of ``xy`` (shape (N, 2), metres).
 
         Args:
             xy: positions; any real dtype, converted to contiguous float32.
             velocities: (N, 2) velocities in m/s, or None for particles at rest.
-            material: material id (0..15) of every added particle.
-            volume: per-particle volume in m^2 (> 0); None = one cell / 4.
+            material: material id (0..15) of every added particle, or an
+                (N,) array of integer ids, one per particle.
+            volume: rest volume in m^2 (> 0) of every particle, or an (N,)
+                array of them; None = one cell / 4.
 
         Returns:
             the number of particles added (N).  All or nothing: on error no
@@ -457,12 +538,39 @@ class World:
                 raise InvalidArgumentError(
                     "velocities has %d rows but xy has %d" % (vel.shape[0], n)
                 )
-        mid = _material_id(material)
         pxy = ffi.from_buffer("float[]", pts)
         pv = ffi.NULL if vel is None else ffi.from_buffer("float[]", vel)
+        if np.ndim(material) > 0 or (volume is not None and np.ndim(volume) > 0):
+            return self._add_each(n, pxy, pv, material, volume)
+        mid = _material_id(material)
         if volume is None:
             return self._call(lib.mpm_particles_add, mid, n, pxy, pv)
         return self._call(lib.mpm_particles_add_with_volume, mid, n, pxy, pv, _positive("volume", volume))
+
+    def _add_each(self, n, pxy, pv, material, volume) -> int:
+        """add_particles with per-particle materials and/or volumes (``mpm_particles_add_each``)."""
+        if np.ndim(material) == 0:
+            mats = np.full(n, _material_id(material), dtype=np.uint8)
+        else:
+            m = np.asarray(material)
+            if m.shape != (n,):
+                raise InvalidArgumentError("material has shape %s, xy has %d rows" % (m.shape, n))
+            if m.dtype.kind not in "iu" and not (m.dtype.kind == "b" and n == 0):
+                raise TypeError("material must be integer ids, got dtype %s" % m.dtype)
+            if n and (m.min() < 0 or m.max() >= MAX_MATERIALS):
+                raise MaterialError("material ids must be in 0..%d (got %d..%d)" % (MAX_MATERIALS - 1, m.min(), m.max()),
+                                    lib.MPM_ERR_MATERIAL)
+            mats = np.ascontiguousarray(m, dtype=np.uint8)
+        vols = None
+        if volume is not None:
+            v = np.asarray(volume, dtype=np.float64)
+            v = np.full(n, float(v)) if v.ndim == 0 else v
+            if v.shape != (n,):
+                raise InvalidArgumentError("volume has shape %s, xy has %d rows" % (v.shape, n))
+            vols = np.ascontiguousarray(v, dtype=np.float32)
+        pm = ffi.from_buffer("uint8_t[]", mats)
+        pvol = ffi.NULL if vols is None else ffi.from_buffer("float[]", vols)
+        return self._call(lib.mpm_particles_add_each, n, pxy, pv, pm, pvol)
 
     def add_rect(
         self,
@@ -592,6 +700,15 @@ class World:
     def velocities(self, out: Optional[np.ndarray] = None) -> np.ndarray:
         """Particle velocities, shape (N, 2) float32, m/s (``out`` as in :meth:`positions`)."""
         return self._read(lib.mpm_particles_get_velocities, out, (2,), np.float32, "float")
+
+    def ids(self, out: Optional[np.ndarray] = None) -> np.ndarray:
+        """Stable particle ids, shape (N,) uint32 (``out`` as in :meth:`positions`).
+
+        Every added particle gets the next id of its world (0, 1, 2, ...) and
+        keeps it through steps, erases and converts: ``ids()[k]`` names the
+        particle of row ``k`` of the other arrays read at the same time.
+        """
+        return self._read(lib.mpm_particles_get_ids, out, (), np.uint32, "uint32_t")
 
     def materials(self, out: Optional[np.ndarray] = None) -> np.ndarray:
         """Particle material ids, shape (N,) uint8 (``out`` as in :meth:`positions`)."""

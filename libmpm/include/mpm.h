@@ -63,7 +63,8 @@ typedef enum mpmStatus {
     MPM_ERR_CAPACITY = -4,      /**< the particle capacity (or a caller buffer) is too small */
     MPM_ERR_MATERIAL = -5,      /**< unknown or unset material id */
     MPM_ERR_NOMEM = -6,         /**< memory allocation failed */
-    MPM_ERR_UNSTABLE = -7       /**< the step could not keep the state finite; see last error */
+    MPM_ERR_UNSTABLE = -7,      /**< the step could not keep the state finite; see last error */
+    MPM_ERR_STOPPED = -8        /**< a step's progress callback asked it to stop (mpm_world_step_with_progress) */
 } mpmStatus;
 
 /** Constitutive models. */
@@ -178,6 +179,15 @@ MPM_API int mpm_world_set_gravity(mpmWorld *world, float gx, float gy);
  *  Returns the number of substeps taken or a negative status; MPM_ERR_UNSTABLE
  *  means the state stayed finite but a check failed (named in the last error). */
 MPM_API int mpm_world_step(mpmWorld *world, float dt);
+/** A step's progress callback: done of total seconds of the step are simulated; return
+ *  nonzero to stop the step after the substep just taken. */
+typedef int (*mpmProgressFn)(void *user, double done, double total);
+/** mpm_world_step, calling progress(user, ...) on the calling thread between substeps, at
+ *  most once per interval seconds (>= 0; 0: after every substep). If it returns nonzero the
+ *  step stops there and returns MPM_ERR_STOPPED: the substeps taken are kept (the world's
+ *  time advanced by what was done, stats.substeps says how many). */
+MPM_API int mpm_world_step_with_progress(mpmWorld *world, float dt, mpmProgressFn progress, void *user,
+                                         double interval);
 /** Size of the next substep the stability bound allows, s. */
 MPM_API float mpm_world_stable_substep(const mpmWorld *world);
 /** Copy the world statistics into *out. A step refused before it starts leaves them unchanged. */

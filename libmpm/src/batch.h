@@ -39,8 +39,8 @@ MPM_INLINE void mpm__batch_stencil(const mpmWorld *w, int i0, int n, int ox, int
         double gx = X[l] * inv_dx, gy = Y[l] * inv_dx;
         int bx = (int)(gx - 1.0), by = (int)(gy - 1.0);
         float fx = (float)(gx - 0.5 - bx), fy = (float)(gy - 0.5 - by);
-        mpm__weights(fx, &b->wx[0][l], &b->wx[1][l], &b->wx[2][l]);
-        mpm__weights(fy, &b->wy[0][l], &b->wy[1][l], &b->wy[2][l]);
+        MPM_WEIGHTS(fx, b->wx[0][l], b->wx[1][l], b->wx[2][l]);
+        MPM_WEIGHTS(fy, b->wy[0][l], b->wy[1][l], b->wy[2][l]);
         b->fx[l] = sfx[l] = fx;
         b->fy[l] = sfy[l] = fy;
         b->base[l] = sbase[l] = by * nx + bx;
@@ -67,8 +67,8 @@ MPM_INLINE void mpm__batch_stencil_kept(const mpmWorld *w, int i0, int n, mpmBat
 #pragma omp simd
     for (int l = 0; l < n; l++) {
         float fx = sfx[l], fy = sfy[l];
-        mpm__weights(fx, &b->wx[0][l], &b->wx[1][l], &b->wx[2][l]);
-        mpm__weights(fy, &b->wy[0][l], &b->wy[1][l], &b->wy[2][l]);
+        MPM_WEIGHTS(fx, b->wx[0][l], b->wx[1][l], b->wx[2][l]);
+        MPM_WEIGHTS(fy, b->wy[0][l], b->wy[1][l], b->wy[2][l]);
         b->fx[l] = fx;
         b->fy[l] = fy;
         b->base[l] = sbase[l];

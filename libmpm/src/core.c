@@ -23,6 +23,7 @@ const char *mpm_status_string(int status) {
     case MPM_ERR_MATERIAL: return "unknown material";
     case MPM_ERR_NOMEM: return "out of memory";
     case MPM_ERR_UNSTABLE: return "simulation unstable";
+    case MPM_ERR_STOPPED: return "stopped by the progress callback";
     default: return status > 0 ? "ok (count)" : "unknown status";
     }
 }

@@ -9,18 +9,23 @@
 
 #include "core.h"
 
-/* Quadratic B-spline weights (Hu et al. 2018, eq. 123 of the MPM course notes):
- * fx is the particle position relative to the base node, in [0.5, 1.5). The
- * batch kernels call this for every lane (three outputs, not an array, so
- * that their lane loops vectorise). */
-MPM_INLINE void mpm__weights(float fx, float *w0, float *w1, float *w2) {
-    float a = 1.5f - fx, c = fx - 0.5f, v0 = 0.5f * a * a, v2 = 0.5f * c * c;
-    *w0 = v0;
-    /* = 0.75 - (fx - 1)^2, written as the complement so the weights sum to 1
-     * without a rounding bias (a biased sum slowly drains momentum). */
-    *w1 = 1.0f - v0 - v2;
-    *w2 = v2;
-}
+/* Quadratic B-spline weights (Hu et al. 2018, eq. 123 of the MPM course notes)
+ * into the lvalues w0, w1, w2: fx is the particle position relative to the
+ * base node, in [0.5, 1.5). The middle weight, 0.75 - (fx - 1)^2, is written
+ * as the complement so the weights sum to 1 without a rounding bias (a
+ * biased sum slowly drains momentum). A macro, so that the batch kernels'
+ * lane loops store straight into their lane arrays and vectorise; the tests
+ * check it through mpm__weights. */
+#define MPM_WEIGHTS(fx, w0, w1, w2)                               \
+    do {                                                          \
+        const float a_ = 1.5f - (fx), c_ = (fx) - 0.5f;           \
+        const float v0_ = 0.5f * a_ * a_, v2_ = 0.5f * c_ * c_;   \
+        (w0) = v0_;                                               \
+        (w1) = 1.0f - v0_ - v2_;                                  \
+        (w2) = v2_;                                               \
+    } while (0)
+
+MPM_INLINE void mpm__weights(float fx, float *w0, float *w1, float *w2) { MPM_WEIGHTS(fx, *w0, *w1, *w2); }
 
 /* The 3x3 stencil of a particle at (x, y) metres: base node (bx, by) =
  * floor(x/dx - 1), offsets fx, fy in [0.5, 1.5) (grid units, from the base

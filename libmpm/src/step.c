@@ -84,6 +84,10 @@ float mpm_world_stable_substep(const mpmWorld *w) {
  * read by all after a barrier. */
 typedef struct StepShared {
     int taken, status, grid_bad, part_bad;
+    int stop;                 /* the progress callback asked to stop */
+    mpmProgressFn progress;   /* or NULL */
+    void *user;
+    double interval, last;    /* seconds between calls; omp_get_wtime of the last */
 } StepShared;
 
 /* The substep loop, run by every thread of the team, from the speeds and
@@ -109,6 +113,7 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
                 w->stats.last_substep = h;
             }
             left = kleft > 1.0 ? left - h : 0.0;
+            if (sh->stop) left = 0.0;
             if (sh->part_bad) {
                 if (me == 0)
                     sh->status = mpm__fail(w, MPM_ERR_UNSTABLE, "deformation of %d particles would overflow; kept their previous F/J",
@@ -167,6 +172,13 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
 #pragma omp atomic
             sh->part_bad += bad;
         }
+        /* progress: the caller's thread (OpenMP's thread 0), before the barrier
+         * after which every thread reads sh->stop */
+        if (me == 0 && sh->progress && omp_get_wtime() - sh->last >= sh->interval) {
+            const double done = kleft > 1.0 ? dt - (left - h) : dt;
+            sh->stop = sh->progress(sh->user, done, dt) != 0 && kleft > 1.0;
+            sh->last = omp_get_wtime();
+        }
         mpm__team_barrier(s, T);
     }
     if (me == 0) {
@@ -175,8 +187,8 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
     }
 }
 
-int mpm_world_step(mpmWorld *w, float dt) {
-    if (!w) return MPM_ERR_NULL;
+/* The step, with or without a progress callback. */
+static int step(mpmWorld *w, float dt, mpmProgressFn progress, void *user, double interval) {
     if (!mpm__finite(dt) || dt <= 0.0f) return mpm__fail(w, MPM_ERR_INVALID, "dt must be finite and > 0 (got %g)", (double)dt);
     if (w->p.count == 0) {
         w->stats.substeps = 0;
@@ -195,7 +207,7 @@ int mpm_world_step(mpmWorld *w, float dt) {
     const int nt = mpm__sort_reserve(w, w->p.count < 2048 ? 1 : mpm__world_threads(w));
     const unsigned epoch0 = w->ss->epoch;
     const float drift0 = w->drift;
-    StepShared sh = {0, MPM_OK, 0, 0};
+    StepShared sh = {0, MPM_OK, 0, 0, 0, progress, user, interval, omp_get_wtime()};
 #pragma omp parallel num_threads(nt)
     substeps(w, &t, dt, vmax, cmax, drift0, &sh);
     w->ss->epoch = epoch0 + (unsigned)sh.taken + 1u; /* past any epoch this step used */
@@ -206,10 +218,24 @@ int mpm_world_step(mpmWorld *w, float dt) {
         status = mpm__fail(w, MPM_ERR_NOMEM, "out of memory for the scatter tiles");
     } else if (sh.grid_bad) {
         status = mpm__fail(w, MPM_ERR_UNSTABLE, "grid velocity not finite at %d nodes; particles left unchanged", sh.grid_bad);
+    } else if (sh.stop && status == MPM_OK) {
+        status = mpm__fail(w, MPM_ERR_STOPPED, "stopped by the progress callback after %d substeps", sh.taken);
     }
     w->stats.substeps = sh.taken;
     mpm__refresh_stats(w);
     if (status != MPM_OK) return status;
     mpm__ok(w);
     return sh.taken;
+}
+
+int mpm_world_step(mpmWorld *w, float dt) {
+    if (!w) return MPM_ERR_NULL;
+    return step(w, dt, NULL, NULL, 0.0);
+}
+
+int mpm_world_step_with_progress(mpmWorld *w, float dt, mpmProgressFn progress, void *user, double interval) {
+    if (!w) return MPM_ERR_NULL;
+    if (!progress) return mpm__fail(w, MPM_ERR_NULL, "progress callback is NULL");
+    if (!(interval >= 0.0 && interval <= 1e300)) return mpm__fail(w, MPM_ERR_INVALID, "interval must be finite and >= 0");
+    return step(w, dt, progress, user, interval);
 }

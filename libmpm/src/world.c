@@ -107,10 +107,10 @@ static void world_lanes(mpmWorld *w, mpmLanes *l) {
 #undef MPM_FLOAT_LANE_
     for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) *f[k] = mpm__lanes_take(l, sizeof(float) * cap);
     p->mat = mpm__lanes_take(l, cap);
-    p->id = mpm__lanes_take(l, sizeof(uint32_t) * cap);
     w->key = mpm__lanes_take(l, sizeof(int) * cap);
     w->perm = mpm__lanes_take(l, sizeof(int) * cap);
     mpm__step_lanes(w, l);
+    p->id = mpm__lanes_take(l, sizeof(uint32_t) * cap); /* last: the ids are read only by the sort */
 }
 
 /* Every lane of the world (see mpmLanes), after mpm__step_alloc. */

@@ -34,7 +34,7 @@ START_TEST(test_weights_partition_and_linear) {
         int base = (int)(x - 1.0f);
         float fx = x - 0.5f - (float)base, w[3];
         ck_assert(fx >= 0.5f && fx < 1.5f);
-        mpm__weights(fx, &w[0], &w[1], &w[2]); /* the weights the batch kernels use */
+        mpm__weights(fx, &w[0], &w[1], &w[2]); /* MPM_WEIGHTS, what the batch kernels use */
         double sum = 0, lin = 0;
         for (int a = 0; a < 3; a++) {
             ck_assert(w[a] >= 0.0f);

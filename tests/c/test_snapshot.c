@@ -1,4 +1,5 @@
-/* Snapshots, stable particle ids and per-particle adds: a restored world
+/* Snapshots, stable particle ids, per-particle adds and the step's progress
+ * callback: a restored world
  * steps bit-identically to the original (at any thread count); bad, truncated
  * or inconsistent bytes give MPM_ERR_INVALID and change nothing; an id stays
  * with its particle through sorts and erases; an add of mixed materials and
@@ -283,6 +284,55 @@ START_TEST(test_add_each) {
 }
 END_TEST
 
+/* The progress callback: called after every substep with interval 0, with
+ * done rising to the step's length; a callback that never stops leaves the
+ * step's result bit for bit; one that stops keeps the substeps taken and says
+ * MPM_ERR_STOPPED. */
+typedef struct Progress {
+    int calls, stop_at;
+    double last_done, total;
+} Progress;
+
+static int on_progress(void *user, double done, double total) {
+    Progress *p = user;
+    ck_assert(done > p->last_done && done <= total);
+    p->last_done = done;
+    p->total = total;
+    return ++p->calls == p->stop_at;
+}
+
+START_TEST(test_step_progress) {
+    mpmWorld *a = scene(2), *b = scene(2);
+    Progress pr = {0, -1, 0.0, 0.0};
+    int sa = mpm_world_step(a, 0.05f);
+    int sb = mpm_world_step_with_progress(b, 0.05f, on_progress, &pr, 0.0);
+    ck_assert_int_gt(sa, 3);
+    ck_assert_int_eq(sb, sa);
+    ck_assert_int_eq(pr.calls, sa);
+    ck_assert(fabs(pr.last_done - 0.05) < 1e-9 && pr.total == (double)0.05f);
+    ck_assert_uint_eq(mpm_world_hash(a), mpm_world_hash(b));
+    /* stop after the third substep */
+    Progress st = {0, 3, 0.0, 0.0};
+    mpmStats s0, s1;
+    mpm_world_get_stats(b, &s0);
+    ck_assert_int_eq(mpm_world_step_with_progress(b, 0.05f, on_progress, &st, 0.0), MPM_ERR_STOPPED);
+    ck_assert_ptr_nonnull(strstr(mpm_world_last_error(b), "stopped"));
+    mpm_world_get_stats(b, &s1);
+    ck_assert_int_eq(s1.substeps, 3);
+    ck_assert_int_eq((int)(s1.total_substeps - s0.total_substeps), 3);
+    ck_assert(fabs((s1.time - s0.time) - st.last_done) < 1e-9);
+    /* a long interval: no call in a short step; bad arguments */
+    Progress none = {0, 1, 0.0, 0.0};
+    ck_assert_int_gt(mpm_world_step_with_progress(b, 1e-3f, on_progress, &none, 1e9), 0);
+    ck_assert_int_eq(none.calls, 0);
+    ck_assert_int_eq(mpm_world_step_with_progress(b, 1e-3f, NULL, NULL, 0.0), MPM_ERR_NULL);
+    ck_assert_int_eq(mpm_world_step_with_progress(b, 1e-3f, on_progress, &none, -1.0), MPM_ERR_INVALID);
+    ck_assert_int_eq(mpm_world_step_with_progress(b, 1e-3f, on_progress, &none, NAN), MPM_ERR_INVALID);
+    mpm_world_destroy(a);
+    mpm_world_destroy(b);
+}
+END_TEST
+
 void add_snapshot_tests(Suite *s) {
     TCase *tc = tcase_create("snapshot");
     tcase_set_timeout(tc, 120);
@@ -293,5 +343,6 @@ void add_snapshot_tests(Suite *s) {
     tcase_add_test(tc, test_ids_follow_particles);
     tcase_add_test(tc, test_ids_run_out_cleanly);
     tcase_add_test(tc, test_add_each);
+    tcase_add_test(tc, test_step_progress);
     suite_add_tcase(s, tc);
 }

@@ -19,27 +19,130 @@ def test_copy_then_close_does_not_crash_the_original():
         import copy, mpm
         w = mpm.World(grid=(32, 32), cell_size=1 / 32)
         w.add_rect(0.2, 0.2, 0.4, 0.4)
-        try:
-            c = copy.copy(w)
-        except TypeError as e:
-            print("TypeError:", e)
-        else:
-            c.close()
+        c = copy.copy(w)
+        c.close()
         w.step(1 / 60)
-        print("ok")
+        print("ok", len(w))
     """)
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, (res.returncode, res.stderr)
-    assert "TypeError:" in res.stdout and "ok" in res.stdout
+    assert "ok" in res.stdout
 
 
-@pytest.mark.parametrize("fn", [copy.copy, copy.deepcopy, pickle.dumps,
-                                lambda w: pickle.dumps(w, protocol=0)])
-def test_world_cannot_be_copied_or_pickled(world, fn):
-    world.add_rect(0.2, 0.2, 0.4, 0.4)
-    with pytest.raises(TypeError, match="cannot be copied or pickled"):
-        fn(world)
-    world.step(1 / 60)  # still usable
+@pytest.mark.parametrize("fn", [copy.copy, copy.deepcopy, lambda w: pickle.loads(pickle.dumps(w)),
+                                lambda w: pickle.loads(pickle.dumps(w, protocol=0))],
+                         ids=["copy", "deepcopy", "pickle", "pickle0"])
+def test_copies_are_independent_and_step_identically(world, fn):
+    world.add_rect(0.2, 0.2, 0.4, 0.4, material=mpm.SAND)
+    world.add_rect(0.5, 0.2, 0.7, 0.4)
+    for _ in range(5):
+        world.step(1 / 60)
+    c = fn(world)
+    assert c is not world and c.state_hash() == world.state_hash()
+    assert np.array_equal(c.ids(), world.ids())
+    for _ in range(10):
+        world.step(1 / 60)
+        c.step(1 / 60)
+    assert c.state_hash() == world.state_hash()
+    c.erase_rect(0.0, 0.0, 1.0, 1.0)  # independent: the original keeps its particles
+    assert len(c) == 0 and len(world) > 0
+
+
+def test_save_load_restore_and_bad_bytes(world, tmp_path):
+    world.add_circle(0.5, 0.5, 0.1, material=mpm.JELLY)
+    world.step(1 / 60)
+    path = tmp_path / "w.mpm"
+    world.save(path)
+    other = mpm.World.load(path)
+    assert other.state_hash() == world.state_hash()
+    data = path.read_bytes()
+    bad = bytearray(data)
+    bad[len(bad) // 2] ^= 1
+    h = other.state_hash()
+    with pytest.raises(mpm.InvalidArgumentError, match="snapshot"):
+        other.restore(bytes(bad))
+    with pytest.raises(mpm.InvalidArgumentError, match="snapshot"):
+        mpm.World.from_snapshot(data[:-1])
+    assert other.state_hash() == h  # unchanged by the refused restores
+    fresh = mpm.World(grid=(16, 16), cell_size=1 / 16)
+    fresh.restore(data)
+    assert fresh.grid == world.grid and fresh.state_hash() == world.state_hash()
+
+
+def test_ids_follow_particles(world):
+    world.add_rect(0.2, 0.2, 0.35, 0.5)
+    world.add_rect(0.35, 0.2, 0.5, 0.5, material=mpm.SAND)
+    ids0 = world.ids()
+    assert ids0.dtype == np.uint32 and np.array_equal(ids0, np.arange(len(world)))
+    mat0 = world.materials()  # in add order: row k is id k
+    prev = world.positions()
+    permuted = False
+    for _ in range(20):
+        world.step(1 / 60)
+        ids = world.ids()
+        assert np.array_equal(np.sort(ids), ids0)  # every id once
+        permuted |= not np.array_equal(ids, ids0)
+        order = np.argsort(ids)  # row order[k] holds the particle with id k
+        assert np.array_equal(world.materials()[order], mat0)  # an id keeps its particle's material
+        now = world.positions()[order]
+        # and its particle moves continuously: under |v| dt (a splash reaches ~7 m/s) a frame
+        assert np.abs(now - prev).max() < 0.25
+        prev = now
+    assert permuted  # the sort did reorder the rows
+
+
+def test_add_particles_per_particle_material_and_volume(world):
+    xy = np.array([[0.3, 0.3], [0.4, 0.3], [0.5, 0.3]])
+    assert world.add_particles(xy, material=[mpm.WATER, mpm.SAND, mpm.SNOW], volume=[1e-5, 2e-5, 3e-5]) == 3
+    assert world.materials().tolist() == [0, 1, 3]
+    assert world.total_mass == pytest.approx(1e-5 * 1000 + 2e-5 * 1600 + 3e-5 * 400, rel=1e-6)
+    assert world.add_particles(xy, material=mpm.JELLY, volume=np.full(3, 1e-5)) == 3
+    with pytest.raises(mpm.MaterialError):
+        world.add_particles(xy, material=[0, 1, 16])
+    with pytest.raises(mpm.InvalidArgumentError):
+        world.add_particles(xy, material=[0, 1])
+    with pytest.raises(TypeError):
+        world.add_particles(xy, material=[0.5, 1.0, 2.0])
+    with pytest.raises(mpm.InvalidArgumentError):
+        world.add_particles(xy, volume=[1e-5, -1.0, 1e-5])
+    assert len(world) == 6
+
+
+def test_step_progress_and_stop(world):
+    world.add_rect(0.2, 0.2, 0.6, 0.6)
+    seen = []
+    world.PROGRESS_INTERVAL = 0.0
+    n = world.step(0.02, progress=lambda done, total: seen.append((done, total)))
+    assert n == len(seen) and seen[-1][0] == pytest.approx(0.02)
+    with pytest.raises(mpm.StepStopped):
+        world.step(0.02, progress=lambda done, total: True)
+    assert world.stats.substeps == 1
+
+
+def test_ctrl_c_interrupts_a_long_step_quickly():
+    code = textwrap.dedent("""
+        import os, signal, sys, threading, time, mpm
+        w = mpm.World(grid=(128, 128), cell_size=1 / 128, threads=1, max_substeps=10**8)
+        w.add_rect(0.1, 0.1, 0.9, 0.6)
+        t = {}
+        def fire():
+            time.sleep(1.0)
+            t["sent"] = time.monotonic()
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Thread(target=fire, daemon=True).start()
+        try:
+            w.step(30.0)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted after %.3f s" % (time.monotonic() - t["sent"]))
+            w.step(1 / 60)  # the world is still usable
+            print("usable")
+    """)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "interrupted after" in res.stdout and "usable" in res.stdout, res.stdout
+    delay = float(res.stdout.split("interrupted after")[1].split()[0])
+    assert delay <= 0.2, res.stdout
 
 
 # ---- 3. solid_map is read-only ------------------------------------------------------------------
