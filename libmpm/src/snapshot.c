@@ -64,21 +64,32 @@ size_t mpm_world_snapshot_size(const mpmWorld *w) {
     return w ? sizeof(SnapHeader) + payload_bytes(&w->def, w->p.count) : 0;
 }
 
-/* A cursor over the payload. */
+/* A cursor over the payload, writing into it (a snapshot) or reading from it
+ * (a restore): the one list of the arrays, state_arrays, serves both. */
 typedef struct Cursor {
     unsigned char *p;
-    const unsigned char *q;
+    int writing;
 } Cursor;
-static void put(Cursor *c, const void *src, size_t n) {
-    memcpy(c->p, src, n);
+static void move(Cursor *c, void *mem, size_t n) {
+    if (c->writing) memcpy(c->p, mem, n);
+    else memcpy(mem, c->p, n);
     c->p += n;
-}
-static void take(Cursor *c, void *dst, size_t n) {
-    memcpy(dst, c->q, n);
-    c->q += n;
 }
 
 #define MPM_FLOAT_ARRAY_(name, hashed) p->name,
+
+/* The solid tags, the block offsets and the n particles' arrays, in payload order. */
+static void state_arrays(Cursor *c, mpmWorld *w, size_t n) {
+    mpmParticles *p = &w->p;
+    move(c, w->solid, (size_t)w->nx * (size_t)w->ny);
+    move(c, w->block_count, ((size_t)w->nbands * (size_t)w->nbx + 1) * sizeof(int));
+    move(c, p->x, n * sizeof(double));
+    move(c, p->y, n * sizeof(double));
+    float *f[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
+    for (int k = 0; k < MPM_NFLOAT; k++) move(c, f[k], n * sizeof(float));
+    move(c, p->mat, n);
+    move(c, p->id, n * sizeof(uint32_t));
+}
 
 int mpm_world_snapshot(const mpmWorld *cw, void *buf, size_t size) {
     mpmWorld *w = (mpmWorld *)cw; /* only the error buffer is written */
@@ -86,8 +97,6 @@ int mpm_world_snapshot(const mpmWorld *cw, void *buf, size_t size) {
     if (!buf) return mpm__fail(w, MPM_ERR_NULL, "snapshot buffer is NULL");
     const size_t need = mpm_world_snapshot_size(w);
     if (size < need) return mpm__fail(w, MPM_ERR_CAPACITY, "snapshot needs %zu bytes, the buffer holds %zu", need, size);
-    const mpmParticles *p = &w->p;
-    const size_t n = (size_t)p->count, cells = (size_t)w->nx * (size_t)w->ny, keys = (size_t)w->nbands * (size_t)w->nbx;
     SnapHeader h;
     memset(&h, 0, sizeof h);
     memcpy(h.magic, SNAP_MAGIC, 8);
@@ -103,19 +112,12 @@ int mpm_world_snapshot(const mpmWorld *cw, void *buf, size_t size) {
     memset(&sc, 0, sizeof sc);
     sc.next_id = w->next_id;
     sc.drift = w->drift;
-    sc.count = p->count;
-    Cursor c = {(unsigned char *)buf + sizeof h, NULL};
-    put(&c, &w->def, sizeof w->def);
-    put(&c, &w->stats, sizeof w->stats);
-    put(&c, &sc, sizeof sc);
-    put(&c, w->solid, cells);
-    put(&c, w->block_count, (keys + 1) * sizeof(int));
-    put(&c, p->x, n * sizeof(double));
-    put(&c, p->y, n * sizeof(double));
-    float *f[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
-    for (int k = 0; k < MPM_NFLOAT; k++) put(&c, f[k], n * sizeof(float));
-    put(&c, p->mat, n);
-    put(&c, p->id, n * sizeof(uint32_t));
+    sc.count = w->p.count;
+    Cursor c = {(unsigned char *)buf + sizeof h, 1};
+    move(&c, &w->def, sizeof w->def);
+    move(&c, &w->stats, sizeof w->stats);
+    move(&c, &sc, sizeof sc);
+    state_arrays(&c, w, (size_t)w->p.count);
     h.checksum = mpm__fnv(14695981039346656037ull, (const unsigned char *)buf + sizeof h, (size_t)h.payload_bytes);
     memcpy(buf, &h, sizeof h);
     mpm__ok(w);
@@ -182,14 +184,14 @@ int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out)
         return MPM_ERR_INVALID;
     const unsigned char *payload = (const unsigned char *)buf + sizeof h;
     if (mpm__fnv(14695981039346656037ull, payload, (size_t)h.payload_bytes) != h.checksum) return MPM_ERR_INVALID;
-    Cursor c = {NULL, payload};
+    Cursor c = {(unsigned char *)payload, 0}; /* reads only */
     mpmWorldDef def;
     mpmStats stats;
     SnapScalars sc;
     if (h.payload_bytes < sizeof def + sizeof stats + sizeof sc) return MPM_ERR_INVALID;
-    take(&c, &def, sizeof def);
-    take(&c, &stats, sizeof stats);
-    take(&c, &sc, sizeof sc);
+    move(&c, &def, sizeof def);
+    move(&c, &stats, sizeof stats);
+    move(&c, &sc, sizeof sc);
     if (mpm_world_def_check(&def, NULL, 0) != MPM_OK || sc.count < 0 || sc.count > def.capacity ||
         sc.next_id > (UINT64_C(1) << 32) || (uint64_t)sc.count > sc.next_id ||
         !(sc.drift == MPM_ORDER_INVALID || (sc.drift >= 0.0f && sc.drift <= MPM_MAX_DRIFT)) ||
@@ -200,21 +202,13 @@ int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out)
     int st = mpm_world_create(&def, &w);
     if (st != MPM_OK) return st;
     mpmParticles *p = &w->p;
-    const size_t n = (size_t)sc.count, cells = (size_t)w->nx * (size_t)w->ny, keys = (size_t)w->nbands * (size_t)w->nbx;
-    take(&c, w->solid, cells);
+    state_arrays(&c, w, (size_t)sc.count);
     int solid_ok = 1;
     for (int y = 0; y < w->ny; y++)
         for (int x = 0; x < w->nx; x++) {
             const int t = w->solid[(size_t)y * w->nx + x], border = x == 0 || y == 0 || x == w->nx - 1 || y == w->ny - 1;
             solid_ok &= border ? t == MPM_SOLID_BORDER : t < MPM_SOLID_BORDER;
         }
-    take(&c, w->block_count, (keys + 1) * sizeof(int));
-    take(&c, p->x, n * sizeof(double));
-    take(&c, p->y, n * sizeof(double));
-    float *f[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
-    for (int k = 0; k < MPM_NFLOAT; k++) take(&c, f[k], n * sizeof(float));
-    take(&c, p->mat, n);
-    take(&c, p->id, n * sizeof(uint32_t));
     p->count = sc.count;
     mpm__update_normals(w);
     if (!solid_ok || !particles_ok(w, sc.next_id) || (sc.drift != MPM_ORDER_INVALID && !order_ok(w, sc.drift))) {
