@@ -72,7 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         for (int x = 0; x < LEVEL_W; x++) {
             char c = lvl.map[y][x];
             ORACLE(c == MAP_EMPTY || c == MAP_ROCK || c == MAP_DIRT || c == MAP_PIPE || c == MAP_SAND || c == MAP_WATER ||
-                   c == MAP_POISON);
+                   c == MAP_POISON || c == MAP_ALGAE || (c >= MAP_GATE1 && c < MAP_GATE1 + 4));
             cw += c == MAP_WATER;
             cs += c == MAP_SAND;
             cp += c == MAP_POISON;

@@ -4,9 +4,9 @@
     python -m mpm --out demo.png           # the scene after --seconds, as a PNG
     python -m mpm --out demo.gif           # the first --seconds as an animated GIF
 
-Showing and writing need matplotlib (``pip install './bindings[view]'``): PNGs
-are written by ``matplotlib.image.imsave``, GIFs by Pillow (a dependency of
-matplotlib).  The world is drawn by :meth:`mpm.World.image`.
+PNG and GIF files are written by Pillow (a dependency of the package); the
+window needs matplotlib (``pip install './bindings[view]'``).  The world is
+drawn by :meth:`mpm.World.image`.
 """
 from __future__ import annotations
 
@@ -22,7 +22,8 @@ from .world import World
 #: Grid of the demo scene, cells (1/64 m each: 2 m x 1.25 m).
 GRID = (128, 80)
 ROCK = 1  # solid tag of the rock step
-_NEEDS_MPL = "python -m mpm needs matplotlib to show or write the demo: pip install './bindings[view]' (or matplotlib)"
+_NEEDS_MPL = ("python -m mpm needs matplotlib to show the demo in a window: pip install './bindings[view]' "
+              "(or matplotlib), or write a file with --out demo.png")
 
 
 def build_world(threads: int = 0) -> World:
@@ -47,9 +48,9 @@ def _write(path: str, world: World, args: argparse.Namespace) -> int:
     dt = 1.0 / args.fps
     steps = int(round(args.seconds * args.fps))
     t0 = time.perf_counter()
-    if path.lower().endswith(".gif"):
-        from PIL import Image
+    from PIL import Image
 
+    if path.lower().endswith(".gif"):
         frames = [Image.fromarray(world.image(args.scale))]
         for _ in range(steps):
             world.step(dt)
@@ -58,12 +59,9 @@ def _write(path: str, world: World, args: argparse.Namespace) -> int:
                        loop=0)
         what = "%d frames" % len(frames)
     else:
-        import matplotlib.image
-
         for _ in range(steps):
             world.step(dt)
-        img = world.image(args.scale)
-        matplotlib.image.imsave(path, img)
+        Image.fromarray(world.image(args.scale)).save(path)
         what = "t = %.2f s" % world.time
     h, w = GRID[1] * args.scale, GRID[0] * args.scale
     print("wrote %s (%dx%d, %s, %d particles, %.1f s)" % (path, w, h, what, len(world), time.perf_counter() - t0))
@@ -118,11 +116,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         print("python -m mpm: no display ($DISPLAY and $WAYLAND_DISPLAY are unset), so no window; "
               "write a file instead: python -m mpm --out demo.png (or demo.gif)", file=sys.stderr)
         return 2
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        print(_NEEDS_MPL, file=sys.stderr)
-        return 2
+    if args.out is None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            print(_NEEDS_MPL, file=sys.stderr)
+            return 2
     with build_world(args.threads) as world:
         return _write(args.out, world, args) if args.out else _show(world, args)
 

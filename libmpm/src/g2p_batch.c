@@ -55,9 +55,14 @@ MPM_INLINE void column_sums(const float *gvx, const float *gvy, int nx, const mp
 
 /* Stage 3 for the n particles of batch b at i0: their velocity v and
  * affine matrix C from the grid velocities, stored in the particles and in
- * V and C for stage 4. */
-MPM_INLINE void g2p_batch(mpmWorld *w, int i0, int n, const mpmBatch *b, float V[2][MPM_BATCH], float C[4][MPM_BATCH]) {
+ * V and C for stage 4. Stage 4's update of a fluid's J (lanes with fl[l] set)
+ * runs here too: it needs only tr C, and in this loop C is still in
+ * registers; a J that would not be finite and positive is kept and counted
+ * in *bad. */
+MPM_INLINE void g2p_batch(mpmWorld *w, int i0, int n, const mpmBatch *b, float V[2][MPM_BATCH], float C[4][MPM_BATCH],
+                          const int *fl, float dt, int *bad) {
     mpmParticles *p = &w->p;
+    float *J = p->j + i0;
     const float dx = w->dx, inv_dx = w->inv_dx;
     Columns cs;
     column_sums(w->ss->gvx, w->ss->gvy, w->nx, b, n, &cs);
@@ -72,7 +77,8 @@ MPM_INLINE void g2p_batch(mpmWorld *w, int i0, int n, const mpmBatch *b, float V
     const float k = 4.0f * inv_dx * inv_dx;
     float *VX = p->vx + i0, *VY = p->vy + i0;
     float *C00 = p->c00 + i0, *C01 = p->c01 + i0, *C10 = p->c10 + i0, *C11 = p->c11 + i0;
-#pragma omp simd
+    int bd = 0;
+#pragma omp simd reduction(+ : bd)
     for (int l = 0; l < n; l++) {
         float vx = 0.0f, vy = 0.0f, mx = 0.0f, my = 0.0f, nx_ = 0.0f, ny_ = 0.0f;
         const float fx = b->fx[l], fy = b->fy[l];
@@ -93,7 +99,13 @@ MPM_INLINE void g2p_batch(mpmWorld *w, int i0, int n, const mpmBatch *b, float V
         V[0][l] = VX[l] = vx;
         V[1][l] = VY[l] = vy;
         C[0][l] = C00[l] = c00; C[1][l] = C01[l] = c01; C[2][l] = C10[l] = c10; C[3][l] = C11[l] = c11;
+        int fluid = fl[l];
+        float Jo = J[l], Jn = mpm__fluid_j_next(Jo, c00 + c11, dt);
+        int ok = mpm__finite(Jn) & (Jn > 0.0f);
+        J[l] = mpm__select_bits(fluid & ok, Jn, Jo); /* not a conditional store: see update_f */
+        bd += fluid & !ok;
     }
+    *bad += bd;
 }
 
 /* ---- 4. particle update --------------------------------------------------------- */
@@ -157,14 +169,15 @@ static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c
 }
 
 
-/* Stage 4 for the n particles of batch b at i0, with their new V and C:
- * the J and position updates across the batch, then per particle only what
- * needs it (a particle that leaves its cell: the wall test; elastic and
- * plastic models: F and plasticity); their speed and J extremes grow e.
- * Returns the count of particles whose F/J would be non-finite (their F/J is
- * kept). */
+/* Stage 4 for the n particles of batch b at i0, with their new V and C (and
+ * a fluid's J, updated in stage 3's loop; fl[l]: lane l is a fluid; bad: its
+ * count of non-finite J): the position update across the batch, then per
+ * particle only what needs it (a particle that leaves its cell: the wall
+ * test; elastic and plastic models: F and plasticity); their speed and J
+ * extremes grow e. Returns the count of particles whose F/J would be
+ * non-finite (their F/J is kept). */
 MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int n, const mpmBatch *b, float V[2][MPM_BATCH],
-                            float C[4][MPM_BATCH], float dt, mpmExtremes *e) {
+                            float C[4][MPM_BATCH], float dt, mpmExtremes *e, const int *fl, int bad) {
     mpmParticles *p = &w->p;
     const float inv_dx = w->inv_dx;
     const int nx = w->nx;
@@ -175,27 +188,9 @@ MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int 
      * less than 2^-24 of the domain's cells; gm is four times that */
     const double gm = (double)(nx > w->ny ? nx : w->ny) * (1.0 / 4194304.0);
     const int same = mpm__batch_one_material(b, n); /* then F and extremes across the batch */
-    /* fluid or not, per lane: broadcast for one material (a table lookup per
-     * lane compiles to a gather, see column_sums) */
-    int fl[MPM_BATCH];
-    if (same) {
-        const int f0 = t->fluid[b->mat[0]];
-        for (int l = 0; l < n; l++) fl[l] = f0;
-    } else {
-        for (int l = 0; l < n; l++) fl[l] = t->fluid[b->mat[l]];
-    }
     int fix[MPM_BATCH]; /* 1: leaves its cell, 2: not a fluid (bits) */
-    int bad = 0, nfix = 0;
-#pragma omp simd reduction(+ : bad)
-    for (int l = 0; l < n; l++) {
-        /* a fluid's J (mpm__fluid_j_next); the other models update F below */
-        int fluid = fl[l];
-        float Jo = J[l], Jn = mpm__fluid_j_next(Jo, C[0][l] + C[3][l], dt);
-        int ok = mpm__finite(Jn) & (Jn > 0.0f);
-        J[l] = mpm__select_bits(fluid & ok, Jn, Jo); /* not a conditional store: see update_f */
-        bad += fluid & !ok;
-        fix[l] = (!fluid) << 1;
-    }
+    int nfix = 0;
+    for (int l = 0; l < n; l++) fix[l] = (!fl[l]) << 1;
 #pragma omp simd reduction(+ : nfix)
     for (int l = 0; l < n; l++) {
         /* Advection fast path: a particle whose new position stays inside its
@@ -266,14 +261,17 @@ int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, 
         const int n = i1 - i >= MPM_BATCH ? MPM_BATCH : i1 - i; /* the full batch: constant trip counts */
         mpmBatch b;
         float V[2][MPM_BATCH], C[4][MPM_BATCH];
+        int fl[MPM_BATCH], bd = 0; /* fl: fluid or not, per lane */
         if (n == MPM_BATCH) {
             mpm__batch_stencil_kept(w, i, MPM_BATCH, &b);
-            g2p_batch(w, i, MPM_BATCH, &b, V, C);
-            bad += update_batch(w, t, i, MPM_BATCH, &b, V, C, dt, e);
+            for (int l = 0; l < MPM_BATCH; l++) fl[l] = t->fluid[b.mat[l]];
+            g2p_batch(w, i, MPM_BATCH, &b, V, C, fl, dt, &bd);
+            bad += update_batch(w, t, i, MPM_BATCH, &b, V, C, dt, e, fl, bd);
         } else {
             mpm__batch_stencil_kept(w, i, n, &b);
-            g2p_batch(w, i, n, &b, V, C);
-            bad += update_batch(w, t, i, n, &b, V, C, dt, e);
+            for (int l = 0; l < n; l++) fl[l] = t->fluid[b.mat[l]];
+            g2p_batch(w, i, n, &b, V, C, fl, dt, &bd);
+            bad += update_batch(w, t, i, n, &b, V, C, dt, e, fl, bd);
         }
     }
     return bad;

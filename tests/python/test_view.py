@@ -81,8 +81,19 @@ def _demo(tmp_path, *args, env=None):
                           cwd=str(tmp_path), env=env)
 
 
+def test_python_m_mpm_out_needs_no_matplotlib(tmp_path):
+    """--out works after a plain pip install ./bindings: without matplotlib importable."""
+    out = tmp_path / "y.png"
+    code = ("import sys; sys.modules['matplotlib'] = None; from mpm.demo import main; "
+            "sys.exit(main(['--out', %r, '--seconds', '0.05']))" % str(out))
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600,
+                         env=dict(os.environ, OMP_WAIT_POLICY="passive"))
+    assert res.returncode == 0, res.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_python_m_mpm_writes_a_png_of_the_expected_size(tmp_path):
-    Image = pytest.importorskip("PIL.Image")  # matplotlib's own dependency: the demo needs matplotlib
+    from PIL import Image  # a dependency of the package: it writes the file
     out = tmp_path / "x.png"
     res = _demo(tmp_path, "--out", str(out), "--seconds", "0.1", "--scale", "2")
     assert res.returncode == 0, res.stderr
