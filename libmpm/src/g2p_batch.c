@@ -170,14 +170,15 @@ static int update_f(mpmWorld *w, int i0, int n, const float *c00, const float *c
 
 
 /* Stage 4 for the n particles of batch b at i0, with their new V and C (and
- * a fluid's J, updated in stage 3's loop; fl[l]: lane l is a fluid; bad: its
+ * a fluid's J, updated in stage 3's loop; fl[l]: lane l is a fluid; same:
+ * the batch is one material, so F and the extremes go across it; bad: its
  * count of non-finite J): the position update across the batch, then per
  * particle only what needs it (a particle that leaves its cell: the wall
  * test; elastic and plastic models: F and plasticity); their speed and J
  * extremes grow e. Returns the count of particles whose F/J would be
  * non-finite (their F/J is kept). */
 MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int n, const mpmBatch *b, float V[2][MPM_BATCH],
-                            float C[4][MPM_BATCH], float dt, mpmExtremes *e, const int *fl, int bad) {
+                            float C[4][MPM_BATCH], float dt, mpmExtremes *e, const int *fl, int same, int bad) {
     mpmParticles *p = &w->p;
     const float inv_dx = w->inv_dx;
     const int nx = w->nx;
@@ -187,7 +188,6 @@ MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int 
     /* float rounding moves a position by at most 2^-24 of its value, so by
      * less than 2^-24 of the domain's cells; gm is four times that */
     const double gm = (double)(nx > w->ny ? nx : w->ny) * (1.0 / 4194304.0);
-    const int same = mpm__batch_one_material(b, n); /* then F and extremes across the batch */
     int fix[MPM_BATCH]; /* 1: leaves its cell, 2: not a fluid (bits) */
     int nfix = 0;
     for (int l = 0; l < n; l++) fix[l] = (!fl[l]) << 1;
@@ -255,6 +255,17 @@ MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int 
 
 
 /* Stages 3 and 4 for particles i0 .. i1-1 (see mpmKernels.g2p_run). */
+/* fl[l]: lane l of batch b is a fluid; one load for a batch of one material
+ * (most batches), a table lookup per lane otherwise. */
+MPM_INLINE void lanes_fluid(const mpmMaterialTable *t, const mpmBatch *b, int n, int same, int *fl) {
+    if (same) {
+        const int f = t->fluid[b->mat[0]];
+        for (int l = 0; l < n; l++) fl[l] = f;
+    } else {
+        for (int l = 0; l < n; l++) fl[l] = t->fluid[b->mat[l]];
+    }
+}
+
 int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, mpmExtremes *e) {
     int bad = 0;
     for (int i = i0; i < i1; i += MPM_BATCH) {
@@ -264,14 +275,16 @@ int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, 
         int fl[MPM_BATCH], bd = 0; /* fl: fluid or not, per lane */
         if (n == MPM_BATCH) {
             mpm__batch_stencil_kept(w, i, MPM_BATCH, &b);
-            for (int l = 0; l < MPM_BATCH; l++) fl[l] = t->fluid[b.mat[l]];
+            const int same = mpm__batch_one_material(&b, MPM_BATCH);
+            lanes_fluid(t, &b, MPM_BATCH, same, fl);
             g2p_batch(w, i, MPM_BATCH, &b, V, C, fl, dt, &bd);
-            bad += update_batch(w, t, i, MPM_BATCH, &b, V, C, dt, e, fl, bd);
+            bad += update_batch(w, t, i, MPM_BATCH, &b, V, C, dt, e, fl, same, bd);
         } else {
             mpm__batch_stencil_kept(w, i, n, &b);
-            for (int l = 0; l < n; l++) fl[l] = t->fluid[b.mat[l]];
+            const int same = mpm__batch_one_material(&b, n);
+            lanes_fluid(t, &b, n, same, fl);
             g2p_batch(w, i, n, &b, V, C, fl, dt, &bd);
-            bad += update_batch(w, t, i, n, &b, V, C, dt, e, fl, bd);
+            bad += update_batch(w, t, i, n, &b, V, C, dt, e, fl, same, bd);
         }
     }
     return bad;
