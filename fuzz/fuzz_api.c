@@ -172,6 +172,7 @@ static void check_state(mpmWorld *w, const mpmWorldDef *d, int op) {
     mpmStats s;
     ORACLE(mpm_world_get_stats(w, &s) == MPM_OK);
     ORACLE(s.particle_count == n);
+    ORACLE(s.awake_count >= 0 && s.sleeping_count >= 0 && s.awake_count + s.sleeping_count == n);
     ORACLE(mpm_particles_get_positions(w, fbuf, n) == n);
     float xmax = (float)(d->grid_width - 1) * d->cell_size, ymax = (float)(d->grid_height - 1) * d->cell_size;
     for (int i = 0; i < n; i++) {
@@ -235,7 +236,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     d.threads = (int)(u8(&in) % 3); /* 0, 1, 2 */
     unsigned defedits = u8(&in) % 8;
     for (unsigned e = 0; e < defedits; e++) {
-        switch (u8(&in) % 10) {
+        switch (u8(&in) % 11) {
         case 0: d.gravity[0] = fval(&in, -100.0f, 100.0f); break;
         case 1: d.gravity[1] = fval(&in, -100.0f, 100.0f); break;
         case 2: d.cfl = fval(&in, 0.0f, 1.5f); break;
@@ -245,6 +246,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         case 6: d.friction = fval(&in, 0.0f, 2.0f); break;
         case 7: d.seed = u32(&in); break;
         case 8: d.threads = ival(&in, 0, 2); break;
+        case 9: /* sleeping blocks, sometimes an eager rule (they then sleep within inputs), sometimes bad values */
+            d.sleep = ival(&in, -1, 2);
+            d.sleep_speed = fval(&in, -0.1f, 2.0f);
+            d.sleep_time = fval(&in, -0.01f, 0.05f);
+            break;
         default: {
             int slot = (int)(u8(&in) % MPM_MAX_MATERIALS);
             d.materials[slot] = random_material(&in);
@@ -403,6 +409,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             break;
         }
         case 12:
+            if (u8(&in) & 1) { /* sleep and threads at run time: no particle changes */
+                r = mpm_world_set_sleep(w, ival(&in, -1, 2));
+                if (r == MPM_OK) r = mpm_world_set_threads(w, ival(&in, -1, 3));
+                if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK && mpm_world_hash(w) == h0);
+                break;
+            }
             r = mpm_world_set_gravity(w, fval(&in, -100, 100), fval(&in, -100, 100));
             if (r == MPM_OK) ORACLE(mpm_world_get_def(w, &got) == MPM_OK);
             break;

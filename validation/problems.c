@@ -34,7 +34,11 @@ static vres res_init(void) {
     return r;
 }
 
+/* VAL_SLEEP=0 or 1 in the environment turns sleeping blocks off or on
+ * (default: the library's, on), so that every problem runs both ways. */
 static mpmWorld *make(mpmWorldDef *d) {
+    const char *sleep = getenv("VAL_SLEEP");
+    if (sleep) d->sleep = atoi(sleep) != 0;
     mpmWorld *w = NULL;
     int st = mpm_world_create(d, &w);
     if (st != MPM_OK) {

@@ -16,8 +16,10 @@ $(BUILD)/bench_accuracy: validation/bench_accuracy.c $(VAL_SRC) $(VAL_HDR) $(LIB
 $(BUILD)/val_explore: validation/explore.c $(VAL_SRC) $(VAL_HDR) $(LIB_A)
 	$(CC) $(VAL_CFLAGS) validation/explore.c $(VAL_SRC) $(LIB_A) $(VAL_LIBS) -o $@
 
+# every check twice: with sleeping blocks on (the default) and off, the same bands
 test-accuracy: $(BUILD)/test_accuracy
-	$(VAL_ENV) $(BUILD)/test_accuracy
+	@echo "test-accuracy: sleep on"; $(VAL_ENV) VAL_SLEEP=1 $(BUILD)/test_accuracy
+	@echo "test-accuracy: sleep off"; $(VAL_ENV) VAL_SLEEP=0 $(BUILD)/test_accuracy
 
 # The plots docs/accuracy/*.png, drawn by matplotlib (project venv) from the CSVs
 # docs/accuracy/*.csv that bench-accuracy writes; no runs. `make plots ONLY=bar`: one problem.

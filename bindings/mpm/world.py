@@ -43,6 +43,8 @@ class Stats:
     total_mass: float  #: sum of particle masses, kg per metre of depth
     min_j: float  #: smallest volume ratio J
     max_j: float  #: largest volume ratio J
+    awake_count: int  #: particles the step moves
+    sleeping_count: int  #: particles in sleeping blocks, at rest until woken
 
 
 _D = lib.mpm_world_default()
@@ -92,6 +94,12 @@ class World:
         boundary: ``'slip'``, ``'sticky'`` or ``'separate'`` (or a :class:`Boundary`).
         friction: Coulomb friction coefficient of the ``'separate'`` boundary (>= 0).
         seed: seed (uint32) of the jitter used by :meth:`add_rect` / :meth:`add_circle`.
+        sleep: let blocks of matter at rest sleep (skip the step's work until
+            something reaches them); ``False`` never.
+        sleep_speed: m/s (>= 0): a block is at rest while its particles' speeds
+            (and ``dx |C|``) stay below it; 0 = a tenth of a cell per second.
+        sleep_time: s (> 0): how long a block and its neighbours must stay at
+            rest before it sleeps.
         materials: the material table.  ``None`` keeps the default table
             (ids 0..3 = water, sand, jelly, snow).  A mapping ``{id: Material}``
             changes those slots of the default table; a sequence of up to
@@ -135,6 +143,9 @@ class World:
         friction: float = _f32_shortest(_D.friction),
         seed: int = _D.seed,
         materials: Union[None, Mapping[int, Optional[Material]], Sequence[Optional[Material]]] = None,
+        sleep: bool = bool(_D.sleep),
+        sleep_speed: float = _f32_shortest(_D.sleep_speed),
+        sleep_time: float = _f32_shortest(_D.sleep_time),
     ) -> None:
         self._lock = threading.Lock()
         self._world = None
@@ -163,6 +174,11 @@ class World:
         d.boundary = int(_boundary(boundary))
         d.friction = _real("friction", friction)
         d.seed = _integer("seed", seed, 0, _U32_MAX)
+        if not isinstance(sleep, (bool, int)) or isinstance(sleep, int) and sleep not in (0, 1):
+            raise InvalidArgumentError("sleep must be True or False, got %r" % (sleep,))
+        d.sleep = int(sleep)
+        d.sleep_speed = _real("sleep_speed", sleep_speed)
+        d.sleep_time = _real("sleep_time", sleep_time)
         if materials is not None:
             if isinstance(materials, Mapping):
                 items = list(materials.items())
@@ -370,6 +386,9 @@ class World:
             "friction": float(d.friction),
             "seed": int(d.seed),
             "materials": [Material._from_c(d.materials[i]) for i in range(MAX_MATERIALS)],
+            "sleep": bool(d.sleep),
+            "sleep_speed": float(d.sleep_speed),
+            "sleep_time": float(d.sleep_time),
         }
 
     @property
@@ -384,6 +403,26 @@ class World:
     def set_gravity(self, gx: float, gy: float) -> None:
         """Set gravity, m/s^2."""
         self._call(lib.mpm_world_set_gravity, _finite("gx", gx), _finite("gy", gy))
+
+    @property
+    def sleep(self) -> bool:
+        """Whether blocks of matter at rest sleep (settable; turning it off wakes every block)."""
+        return self.definition()["sleep"]
+
+    @sleep.setter
+    def sleep(self, on: bool) -> None:
+        if not isinstance(on, (bool, int)) or on not in (0, 1):
+            raise InvalidArgumentError("sleep must be True or False, got %r" % (on,))
+        self._call(lib.mpm_world_set_sleep, int(on))
+
+    @property
+    def threads(self) -> int:
+        """OpenMP threads of the world's steps, 0 = OpenMP default (settable; results do not depend on it)."""
+        return self.definition()["threads"]
+
+    @threads.setter
+    def threads(self, n: int) -> None:
+        self._call(lib.mpm_world_set_threads, _integer("threads", n, _INT_MIN, _INT_MAX))
 
     def material(self, material_id: int) -> Material:
         """The material in slot ``material_id``."""
@@ -469,6 +508,8 @@ class World:
             total_mass=float(s.total_mass),
             min_j=float(s.min_j),
             max_j=float(s.max_j),
+            awake_count=int(s.awake_count),
+            sleeping_count=int(s.sleeping_count),
         )
 
     @property

@@ -42,8 +42,10 @@ extern "C" {
 #endif
 
 #define MPM_VERSION_MAJOR 0
-#define MPM_VERSION_MINOR 1
+#define MPM_VERSION_MINOR 2
 #define MPM_VERSION_PATCH 0
+/** Defined: the library has sleeping blocks (mpmWorldDef.sleep, mpm_world_set_sleep). */
+#define MPM_HAS_SLEEP 1
 
 /** Number of material slots in a world (material ids are 0 .. MPM_MAX_MATERIALS-1). */
 #define MPM_MAX_MATERIALS 16
@@ -126,6 +128,9 @@ typedef struct mpmWorldDef {
     float friction;        /**< friction added to every material's wall_friction (SEPARATE boundary), >= 0 */
     uint32_t seed;         /**< seed of the jitter used by the fill calls */
     mpmMaterialDef materials[MPM_MAX_MATERIALS]; /**< material table, indexed by material id */
+    int sleep;             /**< 1: blocks of matter at rest sleep (skip the step's work until woken), 0: never */
+    float sleep_speed;     /**< m/s, >= 0: a block is at rest while every particle's |v| and dx |C| stay below it; 0 = 0.1 dx per second */
+    float sleep_time;      /**< s, > 0: how long a block and its neighbours must stay at rest before it sleeps */
 } mpmWorldDef;
 
 /** Material ids of the default table of mpm_world_default(). */
@@ -133,7 +138,8 @@ enum { MPM_WATER = 0, MPM_SAND = 1, MPM_JELLY = 2, MPM_SNOW = 3 };
 
 /** Defaults: 128x128 cells of 1/128 m, g = (0, -9.81), capacity 1<<16, CFL 0.5,
  *  max substep 1e-3 s, 100000 max substeps, separate boundary with friction 0,
- *  materials 0..3 = water, sand, jelly, snow presets, the rest unused. */
+ *  materials 0..3 = water, sand, jelly, snow presets, the rest unused; sleep off,
+ *  sleep_speed 0 (0.1 dx per second), sleep_time 0.5 s. */
 MPM_API mpmWorldDef mpm_world_default(void);
 
 /** Opaque world handle. */
@@ -151,6 +157,8 @@ typedef struct mpmStats {
     double total_mass;     /**< sum of particle masses, kg per metre of depth */
     float min_j;           /**< smallest volume ratio J (as mpm_particles_get_j reports it) */
     float max_j;           /**< largest volume ratio J */
+    int awake_count;       /**< particles the step moves (the rest sleep, mpmWorldDef.sleep) */
+    int sleeping_count;    /**< particles in sleeping blocks, at rest until woken */
 } mpmStats;
 
 /** Library version as "major.minor.patch". Never fails. */
@@ -173,6 +181,10 @@ MPM_API int mpm_world_get_def(const mpmWorld *world, mpmWorldDef *out);
 MPM_API int mpm_world_set_material(mpmWorld *world, int id, const mpmMaterialDef *material);
 /** Set gravity, m/s^2. */
 MPM_API int mpm_world_set_gravity(mpmWorld *world, float gx, float gy);
+/** Set the OpenMP threads of the world's steps, 0..1024 (0 = OpenMP default); results do not depend on it. */
+MPM_API int mpm_world_set_threads(mpmWorld *world, int threads);
+/** Turn sleeping blocks on (1) or off (0) at run time (mpmWorldDef.sleep); off wakes every block. */
+MPM_API int mpm_world_set_sleep(mpmWorld *world, int on);
 
 /** Advance the world by dt seconds (> 0), in as many substeps as stability needs.
  *  An empty world only advances its clock (0 substeps).

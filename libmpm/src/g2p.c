@@ -3,10 +3,27 @@
  * then over what it can take from others' (mpm__next_chunk). */
 #include "g2p.h"
 #include "scratch.h"
+#include "sleep.h"
 
 #include <omp.h>
 
-/* Stages 3 and 4 on the team, over every particle. Returns this thread's
+/* What a piece of the particle pass needs. */
+typedef struct Pass {
+    const mpmMaterialTable *t;
+    float dt;
+    mpmExtremes *e;
+} Pass;
+
+/* The kernel over awake particles [a, b), and their motions into their
+ * blocks for the sleep phase. */
+static int run_awake(mpmWorld *w, int a, int b, void *arg) {
+    const Pass *q = arg;
+    int bad = w->ss->kern->g2p_run(w, q->t, a, b, q->dt, q->e);
+    if (w->ss->sleep_on) mpm__sleep_fold(w, a, b);
+    return bad;
+}
+
+/* Stages 3 and 4 on the team, over every awake particle (sleep.h). Returns this thread's
  * count of particles whose deformation would have become non-finite; leaves
  * its speed and J extremes (for the next substep's CFL bound) and its tally
  * of the substep in its mpmShare. Ends without a barrier. */
@@ -24,7 +41,8 @@ int mpm__g2p_team(mpmWorld *w, const mpmMaterialTable *t, float dt, mpmTally *ta
         double c = (end - i) * sh[from].wpp;
         done += c;
         if (got == 2) stolen += c;
-        bad += s->kern->g2p_run(w, t, i, end, dt, &e);
+        Pass q = {t, dt, &e};
+        bad += mpm__sleep_each_awake(w, i, end, run_awake, &q);
     }
     sh[me].busy += tally->busy + (omp_get_wtime() - t0);
     sh[me].done += tally->done + done;

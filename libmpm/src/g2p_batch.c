@@ -11,6 +11,7 @@
 #include "solid.h"
 
 #include <math.h>
+#include <string.h>
 
 /* ---- 3. grid to particles ------------------------------------------------------- */
 
@@ -266,7 +267,21 @@ MPM_INLINE void lanes_fluid(const mpmMaterialTable *t, const mpmBatch *b, int n,
     }
 }
 
+/* Each lane's squared motion for the sleep test (sleep.h): |v|^2 + dx^2 |C|^2,
+ * the speed of the particle and the spread of speeds its affine field makes
+ * across a cell; stored as its bits, which order as the (non-negative) values
+ * do, so that the fold is an integer max. */
+MPM_INLINE void lanes_motion(float dx, float V[2][MPM_BATCH], float C[4][MPM_BATCH], int n, uint32_t *out) {
+    const float d2 = dx * dx;
+    for (int l = 0; l < n; l++) {
+        const float m = V[0][l] * V[0][l] + V[1][l] * V[1][l] +
+                        d2 * (C[0][l] * C[0][l] + C[1][l] * C[1][l] + C[2][l] * C[2][l] + C[3][l] * C[3][l]);
+        memcpy(out + l, &m, sizeof m);
+    }
+}
+
 int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, mpmExtremes *e) {
+    uint32_t *motion = w->ss->sleep_on ? w->ss->pmotion : NULL;
     int bad = 0;
     for (int i = i0; i < i1; i += MPM_BATCH) {
         const int n = i1 - i >= MPM_BATCH ? MPM_BATCH : i1 - i; /* the full batch: constant trip counts */
@@ -279,12 +294,14 @@ int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, 
             lanes_fluid(t, &b, MPM_BATCH, same, fl);
             g2p_batch(w, i, MPM_BATCH, &b, V, C, fl, dt, &bd);
             bad += update_batch(w, t, i, MPM_BATCH, &b, V, C, dt, e, fl, same, bd);
+            if (motion) lanes_motion(w->dx, V, C, MPM_BATCH, motion + i);
         } else {
             mpm__batch_stencil_kept(w, i, n, &b);
             const int same = mpm__batch_one_material(&b, n);
             lanes_fluid(t, &b, n, same, fl);
             g2p_batch(w, i, n, &b, V, C, fl, dt, &bd);
             bad += update_batch(w, t, i, n, &b, V, C, dt, e, fl, same, bd);
+            if (motion) lanes_motion(w->dx, V, C, n, motion + i);
         }
     }
     return bad;

@@ -32,12 +32,12 @@ static void boundary(const mpmWorld *w, float n0, float n1, float mu, float *vx,
 /* Stage 2 for active block k: merge its tiles (stage 1b) into a block-sized
  * buffer, then momentum to velocity, gravity and the solid boundaries, into
  * gvx/gvy. Returns its count of nodes whose velocity is not finite. */
-static int grid_update_block(mpmWorld *w, int k, unsigned ep, float gx, float gy) {
+static int grid_update_block(mpmWorld *w, int k, unsigned ep, float dt, float gx, float gy) {
     mpmStepScratch *s = w->ss;
     mpmGridNode merged[MPM_BLOCK * MPM_BLOCK];
     int bx = k % w->nbx, by = k / w->nbx, bad = 0, r[4];
     int x0 = bx * MPM_BLOCK, y0 = by * MPM_BLOCK;
-    mpm__p2g_gather(w, k, ep, (float *)merged, MPM_BLOCK, r);
+    mpm__p2g_gather(w, k, ep, dt, (float *)merged, MPM_BLOCK, r);
     /* Only the nodes with mass: g2p reads a node only if one of its
      * particles scattered to it this substep (the same stencil), so a node
      * without mass is never read and its velocity is left as it was. */
@@ -68,6 +68,6 @@ int mpm__grid_update_team(mpmWorld *w, float dt, unsigned ep) {
     const int me = omp_get_thread_num();
     int bad = 0;
     for (int q0, q1, from; mpm__next_chunk(s, me, MPM_PHASE_GRID, 1, &q0, &q1, &from);)
-        for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], ep, gx, gy);
+        for (int q = q0; q < q1; q++) bad += grid_update_block(w, s->active[q], ep, dt, gx, gy);
     return bad;
 }

@@ -2,6 +2,7 @@
 #include "particles.h"
 #include "materials.h"
 #include "region.h"
+#include "sleep.h"
 #include "solid.h"
 #include "stats.h"
 #include "stencil.h"
@@ -97,6 +98,12 @@ static int add(mpmWorld *w, int count, const float *xy, const float *vxy, int ma
                              (double)vxy[2 * k], (double)vxy[2 * k + 1]);
     }
     int base = w->p.count;
+    float lo[2] = {xy[0], xy[1]}, hi[2] = {xy[0], xy[1]};
+    for (int k = 0; k < 2 * count; k++) {
+        lo[k & 1] = xy[k] < lo[k & 1] ? xy[k] : lo[k & 1];
+        hi[k & 1] = xy[k] > hi[k & 1] ? xy[k] : hi[k & 1];
+    }
+    mpm__sleep_wake_box(w, lo[0], lo[1], hi[0], hi[1]);
     for (int k = 0; k < count; k++)
         mpm__particle_init_state(w, base + k, mats ? mats[k] : material, xy[2 * k], xy[2 * k + 1], vxy ? vxy[2 * k] : 0.0f,
                                  vxy ? vxy[2 * k + 1] : 0.0f, vols ? vols[k] : volume);
@@ -242,6 +249,12 @@ void mpm__particles_remove(mpmWorld *w, const uint8_t *kill) {
     p->count = n;
 }
 
+/* Wake the sleeping blocks an edit of region s reaches (sleep.h). */
+static void shape_wake(mpmWorld *w, const mpmShape *s) {
+    if (s->circle) mpm__sleep_wake_box(w, (double)s->x0 - s->x1, (double)s->y0 - s->x1, (double)s->x0 + s->x1, (double)s->y0 + s->x1);
+    else mpm__sleep_wake_box(w, fmin(s->x0, s->x1), fmin(s->y0, s->y1), fmax(s->x0, s->x1), fmax(s->y0, s->y1));
+}
+
 static int erase(mpmWorld *w, const mpmShape *s, uint32_t mask) {
     if (!w) return MPM_ERR_NULL;
     int st = mpm__shape_check(w, s);
@@ -256,6 +269,7 @@ static int erase(mpmWorld *w, const mpmShape *s, uint32_t mask) {
             kill[i] = ((mask >> p->mat[i]) & 1u) && mpm__shape_contains(s, p->x[i], p->y[i]);
         mpm__particles_remove(w, kill);
         free(kill);
+        shape_wake(w, s);
         after_change(w);
     } else {
         mpm__ok(w);
@@ -299,6 +313,7 @@ static int convert(mpmWorld *w, const mpmShape *s, uint32_t mask, int material) 
         p->mat[i] = (uint8_t)material;
         n++;
     }
+    if (n > 0) shape_wake(w, s);
     after_change(w);
     return n;
 }

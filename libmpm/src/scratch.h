@@ -8,7 +8,9 @@
  * further, so every node it can touch lies in the 3x3 blocks around its own.
  * Only active blocks are merged, updated and read; every other node stays zero
  * (a block leaving the active set is zeroed once), so the grid's cost follows
- * the occupied blocks, not the domain.
+ * the occupied blocks, not the domain. A sleeping block (sleep.h) is occupied
+ * but runs no stage: occ lists the awake occupied blocks, socc the sleeping
+ * ones, and only the awake blocks' neighbours are active.
  *
  * Scatter without atomics: each occupied block owns a private tile of
  * MPM_TILE x MPM_TILE nodes starting 4 nodes before the block (a particle that
@@ -43,9 +45,9 @@ struct mpmStepScratch {
     int nap;              /* OMP_WAIT_POLICY=passive: long waits sleep (mpm__spin) */
     const mpmKernels *kern; /* the batch kernels this world's step runs (kernels.c) */
     int nkeys;
-    int *occ;             /* occupied blocks, ascending */
+    int *occ;             /* awake occupied blocks, ascending */
     int nocc;
-    int *tile_of;         /* per block: its tile in tiles (the index in occ), or -1 */
+    int *tile_of;         /* per block: its tile in tiles (the index in occ; nocc + j: frozen[j]), or -1 */
     float *tiles;         /* tile_cap tiles of MPM_TILE_FLOATS: {m, px, py, mu} per node */
     mpmTileMark *mark;    /* per tile: what its last scatter left */
     unsigned epoch;       /* the last epoch a substep used */
@@ -55,7 +57,7 @@ struct mpmStepScratch {
     int nactive;
     int obox[4];          /* the occupied blocks' bounding box [bx0, bx1) x [by0, by1) */
     int sort_outside;     /* this sort found a particle outside its region */
-    uint8_t *flag;        /* per block: bit 0 = active */
+    uint8_t *flag;        /* per block: MPM_FLAG_* bits */
     int *sbase;           /* per particle: stencil base node, and its offsets (grid */
     float *sfx, *sfy;     /* units), from this substep's P2G, reused by its G2P */
     float *gvx, *gvy;     /* grid velocity after the grid update, nx*ny (+ 4 padding)
@@ -74,6 +76,31 @@ struct mpmStepScratch {
     float *f[MPM_NFLOAT];
     uint8_t *mat;
     uint32_t *id;
+    /* sleeping blocks (sleep.h): per block key */
+    int sleep_on;         /* the world's definition asks for sleep */
+    uint8_t *asleep;      /* 1: its particles sleep (skip every stage) */
+    float *rest;          /* seconds its particles have stayed at rest (awake blocks) */
+    uint32_t *motion;     /* bits of the largest squared motion of its particles in the last
+                           * particle pass (non-negative floats order as their bits) */
+    int *sleep_n;         /* particles it held when it fell asleep */
+    double *kcost;        /* model cost of its particles, from the last sort */
+    int *socc;            /* occupied sleeping blocks, ascending */
+    int nsocc;
+    int *frozen;          /* the sleeping blocks whose frozen tile some active block gathers: */
+    int nfrozen;          /* frozen[j] has tile nocc + j */
+    unsigned frozen_ep;   /* the substep whose scatter fills the frozen tiles */
+    int *srun;            /* sleeping particles as runs [srun[2r], srun[2r+1]), ascending */
+    int nsrun;
+    int relist;           /* an edit woke blocks: rebuild the lists before the next scatter */
+    uint32_t *pmotion;    /* per particle: the bits of its squared motion in the particle pass (transient) */
+};
+
+/* Bits of mpmStepScratch.flag. */
+enum {
+    MPM_FLAG_ACTIVE = 1, /* an awake occupied block is among its 3x3 */
+    MPM_FLAG_WAS = 2,    /* transient in mpm__update_blocks: was active */
+    MPM_FLAG_OCC = 4,    /* holds particles (awake or asleep) */
+    MPM_FLAG_MOVING = 8  /* awake, and some particle moved in the last pass */
 };
 
 /* The first particle of occupied block o (the particle count for o = nocc). */
@@ -83,9 +110,10 @@ static inline int mpm__run_particle(const mpmWorld *w, int o) {
 
 /* Zero the grid nodes of block k. */
 void mpm__zero_block(mpmWorld *w, int k);
-/* Rebuild the occupied and active block lists from the sort's block offsets
- * over the blocks of region r (see mpm__sort_region), and give every occupied
- * block a tile. */
-void mpm__update_blocks(mpmWorld *w, const int r[4]);
+/* Rebuild the occupied, sleeping and active block lists from the sort's block
+ * offsets over the blocks of region r (see mpm__sort_region), give every awake
+ * occupied block a tile and every sleeping block next to the active ones a
+ * frozen tile, which the scatter of substep ep fills. */
+void mpm__update_blocks(mpmWorld *w, const int r[4], unsigned ep);
 
 #endif

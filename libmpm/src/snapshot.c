@@ -8,7 +8,9 @@
  *           mpmStats, MPM_MAX_MATERIALS, the float array count, 0x01020304
  *   payload the definition, the stats, the next particle id, the drift since
  *           the last sort, the particle count; the solid tags (one per cell);
- *           the sort's block offsets; then per particle x, y (double), the
+ *           the sort's block offsets; per block its sleep state (asleep,
+ *           seconds at rest, the last pass's largest motion, the particles it
+ *           fell asleep with: sleep.h); then per particle x, y (double), the
  *           float arrays of MPM_PARTICLE_FLOATS in their order, the material
  *           ids and the ids.
  * The block offsets and the drift are what make the restored step identical:
@@ -34,7 +36,7 @@
 #include <string.h>
 
 #define SNAP_MAGIC "LIBMPMSN"
-#define SNAP_VERSION 1u
+#define SNAP_VERSION 2u
 
 typedef struct SnapHeader {
     char magic[8];
@@ -55,8 +57,9 @@ static size_t payload_bytes(const mpmWorldDef *d, int count) {
     size_t keys = (size_t)((d->grid_width + MPM_BLOCK - 1) / MPM_BLOCK) * (size_t)((d->grid_height + MPM_BLOCK - 1) / MPM_BLOCK);
     size_t per = 2 * sizeof(double) + MPM_NFLOAT * sizeof(float) + 1 + sizeof(uint32_t);
     size_t n = sizeof(mpmWorldDef) + sizeof(mpmStats) + sizeof(SnapScalars);
-    size_t parts[3] = {cells, mpm__bytes(keys + 1, sizeof(int32_t)), mpm__bytes((size_t)count, per)};
-    for (int k = 0; k < 3; k++) n = parts[k] > MPM_SIZE_LIMIT - n ? MPM_SIZE_LIMIT : n + parts[k];
+    size_t parts[4] = {cells, mpm__bytes(keys + 1, sizeof(int32_t)), mpm__bytes(keys, 1 + sizeof(float) + 2 * sizeof(uint32_t)),
+                       mpm__bytes((size_t)count, per)};
+    for (int k = 0; k < 4; k++) n = parts[k] > MPM_SIZE_LIMIT - n ? MPM_SIZE_LIMIT : n + parts[k];
     return n;
 }
 
@@ -78,11 +81,17 @@ static void move(Cursor *c, void *mem, size_t n) {
 
 #define MPM_FLOAT_ARRAY_(name, hashed) p->name,
 
-/* The solid tags, the block offsets and the n particles' arrays, in payload order. */
+/* The solid tags, the block offsets, the blocks' sleep state and the n
+ * particles' arrays, in payload order. */
 static void state_arrays(Cursor *c, mpmWorld *w, size_t n) {
     mpmParticles *p = &w->p;
     move(c, w->solid, (size_t)w->nx * (size_t)w->ny);
-    move(c, w->block_count, ((size_t)w->nbands * (size_t)w->nbx + 1) * sizeof(int));
+    const size_t keys = (size_t)w->nbands * (size_t)w->nbx;
+    move(c, w->block_count, (keys + 1) * sizeof(int));
+    move(c, w->ss->asleep, keys);
+    move(c, w->ss->rest, keys * sizeof(float));
+    move(c, w->ss->motion, keys * sizeof(uint32_t));
+    move(c, w->ss->sleep_n, keys * sizeof(int));
     move(c, p->x, n * sizeof(double));
     move(c, p->y, n * sizeof(double));
     float *f[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
@@ -172,6 +181,19 @@ static int order_ok(const mpmWorld *w, float drift) {
     return 1;
 }
 
+/* Is every block's sleep state one a step leaves? */
+static int sleep_ok(const mpmWorld *w) {
+    const mpmStepScratch *s = w->ss;
+    for (int k = 0; k < s->nkeys; k++) {
+        float m;
+        memcpy(&m, &s->motion[k], sizeof m);
+        if (s->asleep[k] > 1 || !(s->rest[k] >= 0.0f && mpm__finite(s->rest[k])) || !(m >= 0.0f && m <= 3.0e38f) ||
+            s->sleep_n[k] < 0 || (s->asleep[k] && !w->def.sleep))
+            return 0;
+    }
+    return 1;
+}
+
 int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out) {
     if (out) *out = NULL;
     if (!buf || !out) return MPM_ERR_NULL;
@@ -211,30 +233,31 @@ int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out)
         }
     p->count = sc.count;
     mpm__update_normals(w);
-    if (!solid_ok || !particles_ok(w, sc.next_id) || (sc.drift != MPM_ORDER_INVALID && !order_ok(w, sc.drift))) {
+    if (!solid_ok || !sleep_ok(w) || !particles_ok(w, sc.next_id) || (sc.drift != MPM_ORDER_INVALID && !order_ok(w, sc.drift))) {
         mpm_world_destroy(w);
         return MPM_ERR_INVALID;
     }
     w->next_id = sc.next_id;
-    w->stats = stats; /* the counters; what the particles determine is computed again */
-    mpm__refresh_stats(w);
+    w->stats = stats; /* the counters; what the particles determine is computed again (below) */
     w->drift = sc.drift;
     if (sc.drift != MPM_ORDER_INVALID) {
         /* the block lists and their costs of the snapshot's order, as the last sort left them */
         const int r[4] = {0, w->nbx, 0, w->nbands};
-        mpm__update_blocks(w, r);
+        mpm__update_blocks(w, r, w->ss->epoch + 1u);
         mpmStepScratch *s = w->ss;
-        for (int o = 0; o < s->nocc; o++) {
+        for (int q = 0; q < s->nocc + s->nsocc; q++) {
+            const int k = q < s->nocc ? s->occ[q] : s->socc[q - s->nocc];
             double cost = 0.0;
-            for (int i = w->block_count[s->occ[o]]; i < w->block_count[s->occ[o] + 1]; i++)
-                cost += mpm__model_traits(&w->def.materials[p->mat[i]]).cost;
-            s->base_occ[o] = cost;
+            for (int i = w->block_count[k]; i < w->block_count[k + 1]; i++) cost += mpm__model_traits(&w->def.materials[p->mat[i]]).cost;
+            s->kcost[k] = cost;
         }
+        for (int o = 0; o < s->nocc; o++) s->base_occ[o] = s->kcost[s->occ[o]];
         if (s->nomem) {
             mpm_world_destroy(w);
             return MPM_ERR_NOMEM;
         }
     }
+    mpm__refresh_stats(w);
     *out = w;
     return MPM_OK;
 }

@@ -4,6 +4,7 @@
 #include "solid.h"
 #include "particles.h"
 #include "region.h"
+#include "sleep.h"
 #include "stats.h"
 
 #include <math.h>
@@ -108,6 +109,8 @@ static int set_shape(mpmWorld *w, const mpmShape *s, int tag, uint32_t where) {
         }
     }
     if (changed) {
+        mpm__sleep_wake_box(w, (double)box[0] * w->dx, (double)box[1] * w->dx, (double)(box[2] + 1) * w->dx,
+                            (double)(box[3] + 1) * w->dx);
         update_normals_box(w, box[0] - 1, box[1] - 1, box[2] + 1, box[3] + 1);
         if (filled) evict_particles(w);
     }
@@ -140,6 +143,7 @@ int mpm_solid_set_map(mpmWorld *w, const uint8_t *tags, size_t count) {
     for (int y = 1; y < w->ny - 1; y++)
         memcpy(w->solid + (size_t)y * w->nx + 1, tags + (size_t)y * w->nx + 1, (size_t)w->nx - 2);
     mpm__update_normals(w);
+    mpm__sleep_wake_all(w);
     evict_particles(w);
     mpm__ok(w);
     return MPM_OK;

@@ -53,7 +53,7 @@ void mpm__sort_region(const mpmWorld *w, float drift, int r[4]) {
 
 /* The sort, called by every thread of the team (or outside a parallel region),
  * after the particles moved at most drift cells since the last. */
-void mpm__sort_team(mpmWorld *w, float drift) {
+void mpm__sort_team(mpmWorld *w, float drift, unsigned ep) {
     mpmParticles *p = &w->p;
     mpmStepScratch *s = w->ss;
     int n = p->count, nkeys = s->nkeys, nbx = w->nbx;
@@ -116,12 +116,14 @@ void mpm__sort_team(mpmWorld *w, float drift) {
         start[nkeys] = run;
         /* the new block lists and split now, so that each thread gathers the
          * particles of its own run into its own cache */
-        mpm__update_blocks(w, r);
-        for (int o = 0; o < s->nocc; o++) {
+        mpm__update_blocks(w, r, ep);
+        for (int q = 0; q < s->nocc + s->nsocc; q++) {
+            const int k = q < s->nocc ? s->occ[q] : s->socc[q - s->nocc];
             double c = 0.0;
-            for (int u = 0; u < T; u++) c += s->whist[(size_t)u * nkeys + s->occ[o]];
-            s->base_occ[o] = c;
+            for (int u = 0; u < T; u++) c += s->whist[(size_t)u * nkeys + k];
+            s->kcost[k] = c;
         }
+        for (int o = 0; o < s->nocc; o++) s->base_occ[o] = s->kcost[s->occ[o]];
         mpm__partition(w, T);
         mpm__claims_reset(w, T);
     }
@@ -136,7 +138,9 @@ void mpm__sort_team(mpmWorld *w, float drift) {
 #define MPM_FLOAT_ARRAY_(name, hashed) p->name,
     float *src[MPM_NFLOAT] = {MPM_PARTICLE_FLOATS(MPM_FLOAT_ARRAY_)};
 #undef MPM_FLOAT_ARRAY_
-    const int g0 = mpm__run_particle(w, s->share[t].occ0), g1 = mpm__run_particle(w, s->share[t + 1].occ0);
+    /* each thread gathers from its run's first block to the next run's,
+     * sleeping blocks between them included: every particle once */
+    const int g0 = t == 0 ? 0 : start[s->share[t].key], g1 = t + 1 == T ? n : start[s->share[t + 1].key];
     for (int i = g0, n; i < g1; i += n) {
         /* mostly runs of particles that kept their order: copied as ranges */
         const int o = w->perm[i];

@@ -1,6 +1,7 @@
 /* Statistics and the state hash: what a caller reads about a whole world. */
 #include "stats.h"
 #include "materials.h"
+#include "scratch.h"
 
 #include <float.h>
 #include <math.h>
@@ -40,6 +41,15 @@ void mpm__refresh_stats(mpmWorld *w) {
     w->stats.max_speed = vmax < (double)FLT_MAX ? (float)vmax : FLT_MAX;
     w->stats.min_j = jmin;
     w->stats.max_j = jmax;
+    /* a sleeping block holds the particles it fell asleep with (an edit that
+     * adds or removes any wakes it) */
+    const mpmStepScratch *s = w->ss;
+    long long sleeping = 0;
+    if (s->sleep_on)
+        for (int k = 0; k < s->nkeys; k++) sleeping += s->asleep[k] ? s->sleep_n[k] : 0;
+    if (sleeping > p->count) sleeping = p->count;
+    w->stats.sleeping_count = (int)sleeping;
+    w->stats.awake_count = p->count - (int)sleeping;
 }
 
 int mpm_world_get_stats(const mpmWorld *cw, mpmStats *out) {

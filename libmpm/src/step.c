@@ -3,6 +3,7 @@
  * the substep controller. A step of dt seconds is cut into equal substeps
  * within the CFL bound, and each substep runs the phases
  *
+ *   sleep       wake and put to sleep blocks of matter at rest (sleep.c)
  *   sort        re-sort the particles by block once they drifted (sort.c)
  *   split       re-balance the threads' runs when the load moved (team.c)
  *   p2g         1. particles to grid: scatter into tiles (p2g.c, p2g_batch.c)
@@ -23,6 +24,7 @@
 #include "grid.h"
 #include "p2g.h"
 #include "scratch.h"
+#include "sleep.h"
 #include "sort.h"
 #include "stats.h"
 
@@ -99,8 +101,10 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
     double left = dt, kleft = 1.0;
     int taken = 0, go = 0;
     float h = 0.0f, vm = vmax, cm = cmax, drift = drift0;
+    float hprev = w->stats.last_substep; /* the substep the last particle pass moved by */
     for (;;) {
         if (go) { /* the substep just done: its speeds set the next bound */
+            hprev = h;
             mpmExtremes all;
             mpm__extremes_init(&all);
             for (int u = 0; u < T; u++) mpm__extremes_merge(&all, &s->share[u].ext);
@@ -139,10 +143,15 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
         const float moved = drift; /* since the last sort */
         const unsigned ep = epoch0 + (unsigned)taken + 1u;
         mpmTally tally = {0.0, 0.0, 0.0};
+        /* sleep: from the last particle pass's motions (sleep.h) */
+        if (s->sleep_on) {
+            if (me == 0) mpm__sleep_phase(w, hprev, ep, drift, sort_now, T);
+            mpm__team_barrier(s, T);
+        }
         /* sort, or split: the sort splits and loads the claims itself */
         if (sort_now) {
             drift = 0.0f;
-            mpm__sort_team(w, moved);
+            mpm__sort_team(w, moved, ep);
             if (s->nomem) break; /* set by the sort's thread 0 before a barrier: seen by all */
         } else if (mpm__needs_split(w, T)) {
             /* every thread has decided before the split changes what

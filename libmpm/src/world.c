@@ -1,6 +1,7 @@
 /* World lifetime: definition defaults and checks, creation (every array of a
  * world is allocated here), the material table and gravity. */
 #include "materials.h"
+#include "sleep.h"
 #include "solid.h"
 #include "stats.h"
 #include "step.h"
@@ -31,6 +32,9 @@ mpmWorldDef mpm_world_default(void) {
     d.materials[MPM_SAND] = mpm_material_sand();
     d.materials[MPM_JELLY] = mpm_material_jelly();
     d.materials[MPM_SNOW] = mpm_material_snow();
+    d.sleep = 0;
+    d.sleep_speed = 0.0f;
+    d.sleep_time = 0.5f;
     return d;
 }
 
@@ -81,6 +85,18 @@ static int check_def(const mpmWorldDef *d, char *why, size_t n) {
     }
     if (!mpm__finite(d->friction) || d->friction < 0.0f) {
         snprintf(why, n, "friction must be finite and >= 0");
+        return MPM_ERR_INVALID;
+    }
+    if (d->sleep != 0 && d->sleep != 1) {
+        snprintf(why, n, "sleep must be 0 or 1 (got %d)", d->sleep);
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->sleep_speed) || d->sleep_speed < 0.0f) {
+        snprintf(why, n, "sleep_speed must be finite and >= 0");
+        return MPM_ERR_INVALID;
+    }
+    if (!mpm__finite(d->sleep_time) || d->sleep_time <= 0.0f) {
+        snprintf(why, n, "sleep_time must be finite and > 0");
         return MPM_ERR_INVALID;
     }
     for (int i = 0; i < MPM_MAX_MATERIALS; i++) {
@@ -211,6 +227,25 @@ int mpm_world_set_material(mpmWorld *w, int id, const mpmMaterialDef *m) {
         return mpm__fail(w, MPM_ERR_MATERIAL, "material %d is in use by particles and cannot change model", id);
     w->def.materials[id] = *m;
     mpm__material_cache(m, &w->cache[id]);
+    mpm__sleep_wake_all(w);
+    mpm__ok(w);
+    return MPM_OK;
+}
+
+int mpm_world_set_threads(mpmWorld *w, int threads) {
+    if (!w) return MPM_ERR_NULL;
+    if (threads < 0 || threads > 1024) return mpm__fail(w, MPM_ERR_INVALID, "threads must be in 0..1024 (got %d)", threads);
+    w->def.threads = threads;
+    mpm__ok(w);
+    return MPM_OK;
+}
+
+int mpm_world_set_sleep(mpmWorld *w, int on) {
+    if (!w) return MPM_ERR_NULL;
+    if (on != 0 && on != 1) return mpm__fail(w, MPM_ERR_INVALID, "sleep must be 0 or 1 (got %d)", on);
+    if (!on) mpm__sleep_wake_all(w);
+    w->def.sleep = on;
+    w->ss->sleep_on = on;
     mpm__ok(w);
     return MPM_OK;
 }
@@ -218,6 +253,7 @@ int mpm_world_set_material(mpmWorld *w, int id, const mpmMaterialDef *m) {
 int mpm_world_set_gravity(mpmWorld *w, float gx, float gy) {
     if (!w) return MPM_ERR_NULL;
     if (!mpm__finite(gx) || !mpm__finite(gy)) return mpm__fail(w, MPM_ERR_INVALID, "gravity must be finite");
+    if (gx != w->def.gravity[0] || gy != w->def.gravity[1]) mpm__sleep_wake_all(w);
     w->def.gravity[0] = gx;
     w->def.gravity[1] = gy;
     mpm__ok(w);

@@ -24,6 +24,7 @@ int main(void) {
     add_reference_tests(s);
     add_model_tests(s);
     add_snapshot_tests(s);
+    add_sleep_tests(s);
     SRunner *sr = srunner_create(s);
     srunner_set_fork_status(sr, CK_NOFORK);
     srunner_run_all(sr, CK_VERBOSE);

@@ -239,7 +239,7 @@ START_TEST(test_solid_edits) {
 END_TEST
 
 START_TEST(test_version_and_strings) {
-    ck_assert_str_eq(mpm_version(), "0.1.0");
+    ck_assert_str_eq(mpm_version(), "0.2.0");
     ck_assert_str_eq(mpm_status_string(MPM_ERR_UNSTABLE), "simulation unstable");
     ck_assert_str_eq(mpm_status_string(-99), "unknown status");
 }

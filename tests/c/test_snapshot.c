@@ -150,18 +150,20 @@ START_TEST(test_snapshot_refuses_inconsistent_state) {
     for (int f = 0; f < 5; f++) ck_assert_int_ge(mpm_world_step(a, 1.0f / 60.0f), 0);
     size_t n;
     unsigned char *b = snap(a, &n);
-    ck_assert_uint_eq(n, 56 + sizeof(mpmWorldDef) + sizeof(mpmStats) + 16 + 64 * 48 +
-                             sizeof(int) * (8 * 6 + 1) + (size_t)a->p.count * (16 + 4 * MPM_NFLOAT + 1 + 4));
+    ck_assert_uint_eq(n, 56 + sizeof(mpmWorldDef) + sizeof(mpmStats) + 16 + 64 * 48 + sizeof(int) * (8 * 6 + 1) +
+                             8 * 6 * 13 + (size_t)a->p.count * (16 + 4 * MPM_NFLOAT + 1 + 4));
     /* the layout is what the test assumes: a re-checksummed copy restores */
     edit(b, n, 0, "LIBMPMSN", 8, MPM_OK);
     REFUSE(0, "LIBMPMSX", 8);
     const size_t scal = 56 + sizeof(mpmWorldDef) + sizeof(mpmStats), solid = scal + 16;
-    const size_t blocks = solid + 64 * 48, px = blocks + sizeof(int) * (8 * 6 + 1);
+    const size_t blocks = solid + 64 * 48, sleep = blocks + sizeof(int) * (8 * 6 + 1);
+    const size_t rest = sleep + 8 * 6, px = sleep + 8 * 6 * 13;
     const size_t count = (size_t)a->p.count;
     const size_t vol = px + 16 * count + 11 * 4 * count, mat = px + 16 * count + 12 * 4 * count, ids = mat + count;
     const double in_border = 0.001, nan = NAN;
     const float zero = 0.0f;
-    const uint8_t unused = 7, border_free = 0;
+    const uint8_t unused = 7, border_free = 0, half_asleep = 2;
+    const float minus = -1.0f;
     const int32_t huge = 1 << 30;
     const uint32_t big_id = 0xfffffff0u;
     REFUSE(px, &in_border, sizeof in_border); /* particle 0 in the solid border */
@@ -172,6 +174,8 @@ START_TEST(test_snapshot_refuses_inconsistent_state) {
     REFUSE(ids, &big_id, 4);                  /* an id never given */
     REFUSE(solid, &border_free, 1);           /* a hole in the border ring */
     REFUSE(blocks + 4, &huge, 4);             /* block offsets that are not a sort's */
+    REFUSE(sleep + 3, &half_asleep, 1);       /* a block neither awake nor asleep */
+    REFUSE(rest + 8, &minus, 4);              /* a negative time at rest */
     REFUSE(scal + 12, &huge, 4);              /* a count above the capacity */
     free(b);
     mpm_world_destroy(a);

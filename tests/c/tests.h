@@ -9,6 +9,7 @@ void add_region_tests(Suite *s);
 void add_reference_tests(Suite *s);
 void add_model_tests(Suite *s);
 void add_snapshot_tests(Suite *s);
+void add_sleep_tests(Suite *s);
 
 /* The length of a long loop (frames of a run): n, or, when the environment
  * sets MPM_TEST_SCALE to s in (0, 1), round(s n) but never fewer than lo.

@@ -188,3 +188,30 @@ def test_empty_world_step_only_advances_the_clock(world):
     assert world.time == pytest.approx(0.25) and world.total_substeps == 0
     world.add_particles([[0.5, 0.5]])
     assert world.step(0.001) >= 1
+
+
+def test_sleep_settings_and_counts():
+    """A settled pile falls asleep (stats count it), an erase wakes what it
+    reaches, sleep=False never sleeps, and bad settings are refused."""
+    counts = {}
+    for sleep in (True, False):
+        w = mpm.World(grid=(64, 48), cell_size=1 / 64, friction=0.6, threads=2, sleep=sleep)
+        assert w.definition()["sleep"] is sleep
+        assert w.definition()["sleep_time"] == pytest.approx(0.5)
+        n = w.add_rect(0.1, 0.02, 0.9, 0.1, material=mpm.SAND, seed=7)
+        for _ in range(240):
+            w.step(1 / 60)
+        s = w.stats
+        assert s.awake_count + s.sleeping_count == s.particle_count == n
+        counts[sleep] = s.sleeping_count
+        if sleep:
+            w.erase_circle(0.9, 0.02, 0.06)
+            assert 0 < w.stats.sleeping_count < s.sleeping_count
+            w.threads = 1
+            assert w.threads == 1
+            w.sleep = False
+            assert w.sleep is False and w.stats.sleeping_count == 0
+    assert counts[True] >= 0.9 * n and counts[False] == 0
+    for bad in ({"sleep_speed": -1.0}, {"sleep_time": 0.0}, {"sleep": 2}):
+        with pytest.raises(mpm.InvalidArgumentError):
+            mpm.World(**bad)
