@@ -278,7 +278,7 @@ static int playable(const App *app)
 {
     if (app->opt.unlock_all || (app->opt.headless && !app->opt.progress))
         return app->nlevels;
-    return app->prog.unlocked < app->nlevels ? app->prog.unlocked : app->nlevels;
+    return progress_playable(&app->prog, app->nlevels);
 }
 
 static const Level *cur_level(const App *app)
@@ -431,10 +431,10 @@ static void note_result(App *app)
 {
     if (app->cur < 0 || app->play.state != PLAY_WON)
         return;
-    int before = app->prog.unlocked;
+    int before = playable(app);
     progress_record_win(&app->prog, app->cur + 1, play_ducks(&app->play), app->nlevels);
-    if (app->prog.unlocked > before) {
-        app->sel = app->prog.unlocked - 1; /* the menu points at the newest level */
+    if (playable(app) > before) { /* the next level, or a chapter the ducks opened */
+        app->sel = playable(app) - 1; /* the menu points at the newest level */
         app->opened = 1;
     }
     if (app->can_save && progress_save(&app->prog, app->prog_path) != 0)
@@ -637,12 +637,7 @@ static void menu_choose(App *app, int index)
         go_level(app, index);
         return;
     }
-    int first = playable(app) + 1; /* the first locked level */
-    if (index + 1 == first)
-        snprintf(app->note, sizeof app->note, "Level %d is locked: win level %d to open it.", index + 1, index);
-    else
-        snprintf(app->note, sizeof app->note, "Level %d is locked: win levels %d to %d first.", index + 1,
-                 first - 1, index);
+    progress_lock_reason(&app->prog, index + 1, app->nlevels, app->note, sizeof app->note);
     app->note_until = now_ms() + 3000;
 }
 
@@ -681,7 +676,7 @@ static void handle_key(App *app, SDL_Keycode k, int *quit)
     }
     if (app->in_menu) {
         int n = app->nlevels;
-        int cols = n <= 12 ? 4 : n <= 20 ? 5 : 6;
+        int cols = render_menu_cols(n);
         switch (k) {
         case SDLK_ESCAPE: *quit = 1; break;
         case SDLK_LEFT: if (app->sel > 0) app->sel--; break;
@@ -1192,8 +1187,9 @@ int main(int argc, char **argv)
             app.cur = app.file_level[n - 1];
             n = app.cur + 1;
             if (n > playable(&app)) {
-                fprintf(stderr, "taicro: level %ld is locked: win level %d first (or pass --unlock-all)\n", n,
-                        playable(&app));
+                char why[160];
+                progress_lock_reason(&app.prog, (int)n, app.nlevels, why, sizeof why);
+                fprintf(stderr, "taicro: %s Pass --unlock-all to play it anyway.\n", why);
                 return 2;
             }
         } else {

@@ -207,3 +207,55 @@ void progress_record_win(Progress *p, int level, int ducks, int level_count)
     if (next > p->unlocked)
         p->unlocked = next;
 }
+
+int progress_chapter_of(int level)
+{
+    return level < 1 ? 1 : (level - 1) / PROGRESS_CHAPTER_SIZE + 1;
+}
+
+int progress_chapter_need(int chapter)
+{
+    return chapter <= 1 ? 0 : PROGRESS_CHAPTER2_NEED + (chapter - 2) * PROGRESS_CHAPTER_STEP;
+}
+
+int progress_ducks(const Progress *p)
+{
+    int n = 0;
+    for (int i = 0; i < PROGRESS_MAX_LEVELS; i++)
+        n += p->best[i] > 0 ? p->best[i] : 0;
+    return n;
+}
+
+int progress_playable(const Progress *p, int level_count)
+{
+    int n = p->unlocked < level_count ? p->unlocked : level_count;
+    if (n > PROGRESS_MAX_LEVELS)
+        n = PROGRESS_MAX_LEVELS;
+    int ducks = progress_ducks(p);
+    for (int i = 0; i < n; i++)
+        if (p->best[i] < 0 && ducks < progress_chapter_need(progress_chapter_of(i + 1)))
+            return i;
+    return n;
+}
+
+void progress_lock_reason(const Progress *p, int level, int level_count, char *buf, size_t n)
+{
+    if (!n)
+        return;
+    buf[0] = '\0';
+    int open = progress_playable(p, level_count);
+    if (level <= open || level < 1 || level > level_count)
+        return;
+    int first = open + 1; /* the first locked level */
+    int chapter = progress_chapter_of(level), ducks = progress_ducks(p);
+    if (ducks < progress_chapter_need(chapter) && p->best[level - 1] < 0)
+        snprintf(buf, n, "Level %d opens with chapter %d: collect %d ducks (you have %d).", level, chapter,
+                 progress_chapter_need(chapter), ducks);
+    else if (first <= p->unlocked) /* an earlier chapter's ducks hold it back */
+        snprintf(buf, n, "Level %d is locked: chapter %d opens with %d ducks (you have %d).", level,
+                 progress_chapter_of(first), progress_chapter_need(progress_chapter_of(first)), ducks);
+    else if (level == first)
+        snprintf(buf, n, "Level %d is locked: win level %d to open it.", level, level - 1);
+    else
+        snprintf(buf, n, "Level %d is locked: win levels %d to %d first.", level, first - 1, level - 1);
+}

@@ -40,4 +40,28 @@ int progress_save(const Progress *p, const char *path);
  * for example with --unlock-all, unlocks nothing). */
 void progress_record_win(Progress *p, int level, int ducks, int level_count);
 
+/* Chapters: levels 1-8 are chapter 1, 9-16 chapter 2, 17-24 chapter 3 (and so on
+ * for more levels, each later chapter asking PROGRESS_CHAPTER_STEP more ducks).
+ * A chapter opens once the ducks collected in all levels (the best of each)
+ * reach its need; until then its levels stay locked even when "unlocked"
+ * says otherwise, except a level already won (a progress file from before
+ * the chapters keeps what it won). */
+#define PROGRESS_CHAPTER_SIZE 8
+#define PROGRESS_CHAPTER2_NEED 12
+#define PROGRESS_CHAPTER_STEP 18
+/* Chapter (1-based) of a level (1-based). */
+int progress_chapter_of(int level);
+/* Ducks the chapter (1-based) needs: 0 for chapter 1, 12 for 2, 30 for 3, ... */
+int progress_chapter_need(int chapter);
+/* Ducks collected: the sum of every level's best. */
+int progress_ducks(const Progress *p);
+/* Levels 1..N may be played: N is the unlocked count (at most level_count),
+ * cut short at the first level that is in a chapter the ducks do not open
+ * yet and has not been won. */
+int progress_playable(const Progress *p, int level_count);
+/* Why level (1-based) cannot be played yet, as one sentence in buf, e.g.
+ * "Level 9 is locked: win level 8 to open it." or "Level 9 opens with
+ * chapter 2: collect 12 ducks (you have 7)."; "" if it can be played. */
+void progress_lock_reason(const Progress *p, int level, int level_count, char *buf, size_t n);
+
 #endif

@@ -1053,18 +1053,43 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
 
 typedef struct MenuLayout {
     int cols, tw, th, x0, y0, gap_x, row_h;
+    int chapters;   /* > 0: one row of PROGRESS_CHAPTER_SIZE tiles per chapter, under its heading */
+    int label_h;    /* the label strip under a thumbnail */
+    int head_h;     /* a chapter's heading above its row */
 } MenuLayout;
 
 static MenuLayout menu_layout(int count)
 {
     MenuLayout m;
+    memset(&m, 0, sizeof m);
+    m.y0 = 124;
+    int avail = WIN_H - m.y0 - 58;          /* leave room for the footer */
+    if (count > 12) {
+        /* chapters: the number and ducks on one line, the name on a second */
+        m.chapters = (count + PROGRESS_CHAPTER_SIZE - 1) / PROGRESS_CHAPTER_SIZE;
+        m.cols = PROGRESS_CHAPTER_SIZE;
+        m.gap_x = 10;
+        m.label_h = 38;
+        m.head_h = 24;
+        m.tw = (940 - (m.cols - 1) * m.gap_x) / m.cols;
+        m.th = m.tw * LEVEL_H / LEVEL_W;
+        int room = avail / m.chapters - m.head_h - m.label_h - 14;
+        if (m.th > room) {
+            m.th = room;
+            m.tw = m.th * LEVEL_W / LEVEL_H;
+        }
+        m.row_h = m.head_h + m.th + m.label_h + 14;
+        if (avail > m.chapters * m.row_h)
+            m.y0 += (avail - m.chapters * m.row_h) / 2;
+        m.x0 = (WIN_W - (m.cols * m.tw + (m.cols - 1) * m.gap_x)) / 2;
+        return m;
+    }
     m.cols = count <= 12 ? 4 : count <= 20 ? 5 : 6;
     m.gap_x = 24;
-    m.y0 = 124;
+    m.label_h = 26;
     int rows = (count + m.cols - 1) / m.cols;
     if (rows < 1)
         rows = 1;
-    int avail = WIN_H - m.y0 - 58;          /* leave room for the footer */
     int th = avail / rows - 40;             /* label strip + gap below each thumbnail */
     int tw = th * LEVEL_W / LEVEL_H;
     int maxw = (900 - (m.cols - 1) * m.gap_x) / m.cols;
@@ -1081,12 +1106,22 @@ static MenuLayout menu_layout(int count)
     return m;
 }
 
+/* Top-left corner of level i's thumbnail. */
+static void menu_tile(const MenuLayout *m, int i, int *tx, int *ty)
+{
+    *tx = m->x0 + (i % m->cols) * (m->tw + m->gap_x);
+    *ty = m->y0 + (i / m->cols) * m->row_h + m->head_h;
+}
+
+int render_menu_cols(int count) { return menu_layout(count).cols; }
+
 int render_menu_hit(int count, int x, int y)
 {
     MenuLayout m = menu_layout(count);
     for (int i = 0; i < count; i++) {
-        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
-        if (x >= tx && x < tx + m.tw && y >= ty && y < ty + m.th + 30)
+        int tx, ty;
+        menu_tile(&m, i, &tx, &ty);
+        if (x >= tx && x < tx + m.tw && y >= ty && y < ty + m.th + m.label_h + 4)
             return i;
     }
     return -1;
@@ -1167,12 +1202,26 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
     canvas_text_shadow(c, WIN_W / 2 - 140, 22, 8, RGB(110, 200, 255), "TAICRO");
     canvas_text_shadow(c, WIN_W / 2 - 140, 92, 2, RGB(255, 236, 200), "Dig to guide the water to the croc's bath");
 
+    int ducks = progress_ducks(prog);
+    for (int k = 0; k < m.chapters; k++) {
+        /* the chapter's heading: its number, and the ducks it needs while closed */
+        char head[96];
+        int need = progress_chapter_need(k + 1), y = m.y0 + k * m.row_h + 4;
+        if (ducks >= need)
+            snprintf(head, sizeof head, "Chapter %d", k + 1);
+        else
+            snprintf(head, sizeof head, "Chapter %d  -  opens with %d ducks (you have %d)", k + 1, need, ducks);
+        canvas_text_shadow(c, m.x0, y, 2, ducks >= need ? RGB(255, 236, 200) : RGB(200, 170, 150), head);
+        if (ducks < need)
+            canvas_duck(c, m.x0 + canvas_text_width(head, 2) + 10, y - 2, 1, 0);
+    }
     for (int i = 0; i < count; i++) {
-        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
+        int tx, ty;
+        menu_tile(&m, i, &tx, &ty);
         int locked = i + 1 > unlocked;
         uint32_t border = i == sel ? RGB(255, 220, 90) : i == hover ? RGB(200, 220, 255) : RGB(20, 14, 22);
-        canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + 32, border);
-        canvas_fill(c, tx, ty, m.tw, m.th + 26, RGB(34, 26, 40));
+        canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + m.label_h + 6, border);
+        canvas_fill(c, tx, ty, m.tw, m.th + m.label_h, RGB(34, 26, 40));
         if (r->thumbs[i])
             for (int y = 0; y < m.th; y++)
                 for (int x = 0; x < m.tw; x++) {
@@ -1184,10 +1233,15 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
         char buf[80];
         snprintf(buf, sizeof buf, "%d", i + 1);
         canvas_text_shadow(c, tx + 4, ty + m.th + 6, 2, locked ? RGB(120, 110, 110) : RGB(120, 210, 255), buf);
-        int nx = tx + 8 + canvas_text_width(buf, 2);
+        int nx = tx + 8 + canvas_text_width(buf, 2), ny = ty + m.th + 10;
         int maxc = (m.tw - (nx - tx) - 56) / 6;
+        if (m.chapters) { /* the name on its own line */
+            nx = tx + 4;
+            ny = ty + m.th + 26;
+            maxc = (m.tw - 6) / 6;
+        }
         snprintf(buf, sizeof buf, "%.*s", maxc > 0 ? maxc : 0, levels[i].name);
-        canvas_text_shadow(c, nx + 2, ty + m.th + 10, 1, locked ? RGB(120, 110, 110) : RGB(255, 240, 210), buf);
+        canvas_text_shadow(c, nx + 2, ny, 1, locked ? RGB(120, 110, 110) : RGB(255, 240, 210), buf);
         int best = prog->best[i];
         for (int d = 0; d < LEVEL_DUCKS; d++)
             canvas_duck(c, tx + m.tw - 52 + d * 17, ty + m.th + 7, 1, best > d ? 1 : 0);

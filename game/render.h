@@ -93,5 +93,7 @@ void render_end(Renderer *r, const Level *levels, int count, const Progress *pro
 
 /* Menu layout: the level tile under window pixel (x, y), or -1. */
 int render_menu_hit(int count, int x, int y);
+/* Tiles per row of the menu (the arrow keys' step up and down). */
+int render_menu_cols(int count);
 
 #endif

@@ -114,13 +114,29 @@ done
     XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
         --no-audio > "$OUT/locked.log" 2>&1
     rc=$?
-    if [ $rc -eq 2 ] && grep -q 'level 3 is locked: win level 2 first' "$OUT/locked.log"; then st=ok; else st=FAIL; fi
+    if [ $rc -eq 2 ] && grep -q 'Level 3 is locked: win level 2 to open it' "$OUT/locked.log"; then st=ok; else st=FAIL; fi
     echo "$st --level 3 with 2 levels unlocked is refused (exit $rc, must be 2)" >> "$OUT/zz-progress.none"
     XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 3 --frames 5 \
         --no-audio --unlock-all > "$OUT/unlocked.log" 2>&1
     rc=$?
     if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
     echo "$st --level 3 --unlock-all plays (exit $rc, must be 0)" >> "$OUT/zz-progress.none"
+    # chapters: level 9 needs 12 ducks however far "unlocked" goes; a level won
+    # before (a progress file from before the chapters) stays open
+    printf 'unlocked 10\nbest 1 3\nbest 2 2\nbest 3 1\nbest 4 1\nbest 5 0\nbest 6 1\nbest 7 1\nbest 8 1\n' \
+        > "$P/taicro/progress.txt"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 9 --frames 5 \
+        --no-audio > "$OUT/chapter.log" 2>&1
+    rc=$?
+    if [ $rc -eq 2 ] && grep -q 'Level 9 opens with chapter 2: collect 12 ducks (you have 10)' "$OUT/chapter.log"
+    then st=ok; else st=FAIL; fi
+    echo "$st --level 9 with 10 ducks is refused, chapter 2 needs 12 (exit $rc, must be 2)" >> "$OUT/zz-progress.none"
+    printf 'best 9 1\n' >> "$P/taicro/progress.txt"
+    XDG_DATA_HOME="$P" SDL_VIDEODRIVER=dummy OMP_NUM_THREADS=1 "$TAICRO" --levels "$DIR" --level 9 --frames 5 \
+        --no-audio --no-save > "$OUT/chapter-old.log" 2>&1
+    rc=$?
+    if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
+    echo "$st --level 9 already won stays open with 11 ducks (exit $rc, must be 0)" >> "$OUT/zz-progress.none"
 ) &
 wait
 if grep -q '^stuck prompt' "$OUT/01.solution.log"; then st=FAIL; else st=ok; fi

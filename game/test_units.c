@@ -631,6 +631,43 @@ static void test_progress(const char *tmpdir)
               q.best[11] == 3 && q.best[12] == -1 && q.volume == 4 && q.muted == 1,
           "round trip (%s)", why);
 
+    /* chapters: 8 levels each; chapter 2 needs 12 ducks, chapter 3 needs 30 */
+    Progress c;
+    progress_init(&c);
+    CHECK(progress_chapter_of(1) == 1 && progress_chapter_of(8) == 1 && progress_chapter_of(9) == 2 &&
+              progress_chapter_of(17) == 3 && progress_chapter_of(24) == 3,
+          "chapters of levels 1, 8, 9, 17, 24");
+    CHECK(progress_chapter_need(1) == 0 && progress_chapter_need(2) == 12 && progress_chapter_need(3) == 30,
+          "ducks the chapters need: %d %d %d", progress_chapter_need(1), progress_chapter_need(2),
+          progress_chapter_need(3));
+    for (int l = 1; l <= 8; l++)
+        progress_record_win(&c, l, 1, 24);
+    CHECK(c.unlocked == 9 && progress_ducks(&c) == 8 && progress_playable(&c, 24) == 8,
+          "8 ducks: level 9 is unlocked but chapter 2 stays shut (playable %d)", progress_playable(&c, 24));
+    progress_lock_reason(&c, 9, 24, buf, sizeof buf);
+    CHECK(strcmp(buf, "Level 9 opens with chapter 2: collect 12 ducks (you have 8).") == 0, "reason: '%s'", buf);
+    progress_lock_reason(&c, 8, 24, buf, sizeof buf);
+    CHECK(buf[0] == '\0', "an open level has no reason ('%s')", buf);
+    for (int l = 1; l <= 4; l++)
+        progress_record_win(&c, l, 2, 24);
+    CHECK(progress_ducks(&c) == 12 && progress_playable(&c, 24) == 9, "12 ducks open chapter 2 (playable %d)",
+          progress_playable(&c, 24));
+    progress_lock_reason(&c, 11, 24, buf, sizeof buf);
+    CHECK(strcmp(buf, "Level 11 is locked: win levels 9 to 10 first.") == 0, "reason: '%s'", buf);
+    progress_lock_reason(&c, 20, 24, buf, sizeof buf);
+    CHECK(strcmp(buf, "Level 20 opens with chapter 3: collect 30 ducks (you have 12).") == 0, "reason: '%s'", buf);
+    for (int l = 9; l <= 16; l++)
+        progress_record_win(&c, l, 1, 24);
+    CHECK(c.unlocked == 17 && progress_playable(&c, 24) == 16, "20 ducks: chapter 3 shut (playable %d)",
+          progress_playable(&c, 24));
+    c.best[16] = 0; /* level 17 won before the chapters: it stays open */
+    c.unlocked = 18;
+    CHECK(progress_playable(&c, 24) == 17, "a level won stays open though its chapter is shut (playable %d)",
+          progress_playable(&c, 24));
+    progress_lock_reason(&c, 18, 24, buf, sizeof buf);
+    CHECK(strcmp(buf, "Level 18 opens with chapter 3: collect 30 ducks (you have 20).") == 0, "reason: '%s'", buf);
+    CHECK(progress_playable(&c, 12) == 12, "a shorter level list caps it (%d)", progress_playable(&c, 12));
+
     /* damaged files: the readable lines are kept, the first problem is named */
     static const struct {
         const char *text;
