@@ -67,20 +67,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         ORACLE(s->x >= 0.0f && s->x <= LEVEL_W && s->y >= 0.0f && s->y <= LEVEL_H);
         ORACLE(s->rate > 0.0f && s->total >= 1 && (s->fluid == FLUID_WATER || s->fluid == FLUID_POISON));
     }
-    int cw = 0, cs = 0, cp = 0, cd = 0, cr = 0;
+    int cw = 0, cs = 0, cp = 0, cd = 0, cr = 0, cj = 0;
     for (int y = 0; y < LEVEL_H; y++)
         for (int x = 0; x < LEVEL_W; x++) {
             char c = lvl.map[y][x];
             ORACLE(c == MAP_EMPTY || c == MAP_ROCK || c == MAP_DIRT || c == MAP_PIPE || c == MAP_SAND || c == MAP_WATER ||
-                   c == MAP_POISON || c == MAP_ALGAE || (c >= MAP_GATE1 && c < MAP_GATE1 + 4));
+                   c == MAP_POISON || c == MAP_ALGAE || c == MAP_JELLY || (c >= MAP_GATE1 && c < MAP_GATE1 + 4));
             cw += c == MAP_WATER;
             cs += c == MAP_SAND;
             cp += c == MAP_POISON;
             cd += c == MAP_DIRT;
             cr += c == MAP_ROCK;
+            cj += c == MAP_JELLY;
         }
     ORACLE(cw == lvl.count_water && cs == lvl.count_sand && cp == lvl.count_poison && cd == lvl.count_dirt &&
-           cr == lvl.count_rock);
+           cr == lvl.count_rock && cj == lvl.count_jelly);
     long avail = level_water_available(&lvl);
     ORACLE(avail >= lvl.goal && avail > 0);
     ORACLE(memcmp(&lvl.map, &lvl2.map, sizeof lvl.map) == 0 && lvl.goal == lvl2.goal);

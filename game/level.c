@@ -62,7 +62,8 @@ void level_busy_cells(const Level *lvl, unsigned char busy[LEVEL_H][LEVEL_W])
     for (int y = 0; y < LEVEL_H; y++)
         for (int x = 0; x < LEVEL_W; x++) {
             char c = lvl->map[y][x];
-            if (c != MAP_WATER && c != MAP_POISON && c != MAP_SAND && c != MAP_ALGAE && !LEVEL_GATE_OF(c))
+            if (c != MAP_WATER && c != MAP_POISON && c != MAP_SAND && c != MAP_JELLY && c != MAP_ALGAE &&
+                !LEVEL_GATE_OF(c))
                 continue;
             for (int dy = -1; dy <= 1; dy++)
                 for (int dx = -1; dx <= 1; dx++)
@@ -337,6 +338,7 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
                     case MAP_WATER: out->count_water++; break;
                     case MAP_POISON: out->count_poison++; break;
                     case MAP_ALGAE: out->count_algae++; break;
+                    case MAP_JELLY: out->count_jelly++; break;
                     default:
                         if (LEVEL_GATE_OF(c)) {
                             int g = LEVEL_GATE_OF(c);
@@ -348,7 +350,7 @@ int level_parse(const char *text, size_t len, const char *filename, Level *out, 
                         }
                         return fail(&p, line, (int)k + 1,
                                     "unknown map character '%c' (use '#' rock, '.' dirt, '=' pipe, 's' sand, "
-                                    "'w' water, 'p' poison, 'a' algae, '1'-'4' gates, ' ' empty)",
+                                    "'w' water, 'p' poison, 'j' jelly, 'a' algae, '1'-'4' gates, ' ' empty)",
                                     c);
                     }
                     out->map[map_rows][k] = c;

@@ -39,7 +39,8 @@ enum {
     MAP_WATER = 'w',  /* water particles */
     MAP_POISON = 'p', /* poison particles */
     MAP_GATE1 = '1',  /* '1'..'4': a gate, solid until its switch opens it */
-    MAP_ALGAE = 'a'   /* algae: open space where poison turns into water */
+    MAP_ALGAE = 'a',  /* algae: open space where poison turns into water */
+    MAP_JELLY = 'j'   /* jelly: a soft elastic solid that falls and wobbles; the brush cannot cut it */
 };
 
 /* 1..LEVEL_MAX_SWITCHES for a gate character, else 0. */
@@ -81,7 +82,7 @@ typedef struct Level {
     int count_gate[LEVEL_MAX_SWITCHES + 1]; /* map characters of gate k (index k) */
     int count_algae;
     char map[LEVEL_H][LEVEL_W];       /* map characters, row 0 at the top */
-    int count_water, count_sand, count_poison, count_dirt, count_rock; /* map characters of each */
+    int count_water, count_sand, count_poison, count_dirt, count_rock, count_jelly; /* map characters of each */
 } Level;
 
 /* Parse a level from text (len bytes, need not be NUL-terminated). filename is used
@@ -105,7 +106,7 @@ long level_water_available(const Level *lvl);
 int level_is_solid_char(char c);
 
 /* Map cells a note on screen (the hint) should not cover: water, poison,
- * sand, algae and gates with one cell around them, switches with one cell
+ * sand, jelly, algae and gates with one cell around them, switches with one cell
  * around them, LEVEL_BUSY_SPOUT cells around a spout's
  * nozzle, LEVEL_BUSY_DUCK around a duck and LEVEL_BUSY_INLET around the inlet.
  * busy[r][c] = 1 for those, 0 elsewhere. */

@@ -53,6 +53,22 @@ static mpmMaterialDef game_poison(void)
     return m;
 }
 
+/* Jelly: a fixed-corotated solid, a little denser than water so that it
+ * sinks, with the wave speed of water and sand: it sags and wobbles but keeps
+ * its shape under a pool. */
+#define JELLY_DENSITY 1200.0f
+static mpmMaterialDef game_jelly(void)
+{
+    mpmMaterialDef m = mpm_material_jelly();
+    float c = SIM_WAVE_CELLS * SIM_DX;
+    m.model = MPM_MODEL_ELASTIC;
+    m.density = JELLY_DENSITY;
+    m.poisson_ratio = 0.3f;
+    float nu = m.poisson_ratio;
+    m.youngs_modulus = m.density * c * c * (1 + nu) * (1 - 2 * nu) / (1 - nu);
+    return m;
+}
+
 static mpmMaterialDef game_sand(void)
 {
     mpmMaterialDef m = mpm_material_sand();
@@ -99,6 +115,7 @@ void play_free(Play *p)
     free(p->mass_water);
     free(p->mass_poison);
     free(p->mass_sand);
+    free(p->mass_jelly);
     free(p->solid);
     free(p->pos);
     free(p->mat);
@@ -145,13 +162,17 @@ static void refresh_fields(Play *p)
 {
     size_t cells = (size_t)SIM_W * SIM_H;
     float inv_w = 1.0f / (1000.0f * SIM_DX * SIM_DX), inv_s = 1.0f / (1500.0f * SIM_DX * SIM_DX);
+    float inv_j = 1.0f / (JELLY_DENSITY * SIM_DX * SIM_DX);
     mpm_grid_mass(p->world, MASK_WATER, p->mass_water, cells);
     mpm_grid_mass(p->world, MASK_POISON, p->mass_poison, cells);
     mpm_grid_mass(p->world, MASK_SAND, p->mass_sand, cells);
+    if (p->lvl->count_jelly)
+        mpm_grid_mass(p->world, MASK_JELLY, p->mass_jelly, cells);
     for (size_t i = 0; i < cells; i++) {
         p->mass_water[i] *= inv_w;
         p->mass_poison[i] *= inv_w;
         p->mass_sand[i] *= inv_s;
+        p->mass_jelly[i] *= inv_j;
     }
 }
 
@@ -161,7 +182,8 @@ static int world_capacity(const Level *lvl)
     long spout_total = 0;
     for (int i = 0; i < lvl->spout_count; i++)
         spout_total += lvl->spouts[i].total;
-    long cap = (long)(lvl->count_water + lvl->count_sand + lvl->count_poison) * LEVEL_PARTICLES_PER_CHAR +
+    long cap = (long)(lvl->count_water + lvl->count_sand + lvl->count_poison + lvl->count_jelly) *
+                   LEVEL_PARTICLES_PER_CHAR +
                spout_total + 1024;
     return (int)cap;
 }
@@ -196,6 +218,7 @@ int play_world_create(const Level *lvl, int threads, mpmWorld **out, uint32_t *r
     def.materials[MAT_WATER] = game_water();
     def.materials[MAT_SAND] = game_sand();
     def.materials[MAT_POISON] = game_poison();
+    def.materials[MAT_JELLY] = game_jelly();
 
     mpmWorld *world = NULL;
     int rc = mpm_world_create(&def, &world);
@@ -229,7 +252,8 @@ int play_world_create(const Level *lvl, int threads, mpmWorld **out, uint32_t *r
     if (rc == MPM_OK &&
         (add_map_particles(lvl, world, &seed, MAP_WATER, MAT_WATER, buf, def.capacity, err, errlen) < 0 ||
          add_map_particles(lvl, world, &seed, MAP_SAND, MAT_SAND, buf, def.capacity, err, errlen) < 0 ||
-         add_map_particles(lvl, world, &seed, MAP_POISON, MAT_POISON, buf, def.capacity, err, errlen) < 0))
+         add_map_particles(lvl, world, &seed, MAP_POISON, MAT_POISON, buf, def.capacity, err, errlen) < 0 ||
+         add_map_particles(lvl, world, &seed, MAP_JELLY, MAT_JELLY, buf, def.capacity, err, errlen) < 0))
         rc = -1;
     free(tags);
     free(buf);
@@ -252,11 +276,12 @@ int play_init(Play *p, const Level *lvl, char *err, size_t errlen)
     p->mass_water = calloc(cells, sizeof(float));
     p->mass_poison = calloc(cells, sizeof(float));
     p->mass_sand = calloc(cells, sizeof(float));
+    p->mass_jelly = calloc(cells, sizeof(float));
     p->solid = calloc(cells, 1);
     p->cap = world_capacity(lvl);
     p->pos = malloc(sizeof(float) * 2 * (size_t)p->cap);
     p->mat = malloc((size_t)p->cap);
-    if (!p->mass_water || !p->mass_poison || !p->mass_sand || !p->solid || !p->pos || !p->mat) {
+    if (!p->mass_water || !p->mass_poison || !p->mass_sand || !p->mass_jelly || !p->solid || !p->pos || !p->mat) {
         snprintf(err, errlen, "out of memory");
         play_free(p);
         return -1;
@@ -465,8 +490,8 @@ int play_step(Play *p)
     /* the pipe swallows whatever enters its mouth; only water counts */
     int w = mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_WATER);
     int pz = mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_POISON);
-    if (w > 0 || pz > 0 || mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_SAND) > 0)
-        mpm_particles_erase_rect(p->world, ix0, iy0, ix1, iy1, MASK_WATER | MASK_POISON | MASK_SAND);
+    if (w > 0 || pz > 0 || mpm_particles_count_in_rect(p->world, ix0, iy0, ix1, iy1, MASK_SAND | MASK_JELLY) > 0)
+        mpm_particles_erase_rect(p->world, ix0, iy0, ix1, iy1, MASK_WATER | MASK_POISON | MASK_SAND | MASK_JELLY);
     p->inflow = p->state == PLAY_RUNNING ? w : 0;
     if (p->state == PLAY_RUNNING) {
         if (w > 0 || pz > 0)

@@ -37,10 +37,11 @@
 #define FRAME_DT (1.0f / 60.0f)
 
 /* Material slots of the game's world. */
-enum { MAT_WATER = 0, MAT_SAND = 1, MAT_POISON = 2 };
+enum { MAT_WATER = 0, MAT_SAND = 1, MAT_POISON = 2, MAT_JELLY = 3 };
 #define MASK_WATER (1u << MAT_WATER)
 #define MASK_SAND (1u << MAT_SAND)
 #define MASK_POISON (1u << MAT_POISON)
+#define MASK_JELLY (1u << MAT_JELLY)
 
 /* Solid tags: gate k (1..LEVEL_MAX_SWITCHES) is TAG_GATE + k - 1. */
 enum { TAG_ROCK = 1, TAG_DIRT = 2, TAG_PIPE = 3, TAG_GATE = 4 };
@@ -84,7 +85,7 @@ typedef struct Play {
     uint32_t rng;
 
     /* fields for game logic and drawing, refreshed every step */
-    float *mass_water, *mass_poison, *mass_sand; /* SIM_W*SIM_H, normalised: 1 = rest density */
+    float *mass_water, *mass_poison, *mass_sand, *mass_jelly; /* SIM_W*SIM_H, normalised: 1 = rest density */
     uint8_t *solid;          /* SIM_W*SIM_H solid tags, row-major from the bottom row */
     unsigned terrain_version; /* bumped whenever digging changed a cell */
     int dirty_x0, dirty_y0, dirty_x1, dirty_y1; /* changed cells since play_take_dirty, inclusive */

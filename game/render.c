@@ -118,9 +118,10 @@ int render_init(Renderer *r)
     r->fw = calloc(cells, sizeof(float));
     r->fp = calloc(cells, sizeof(float));
     r->fs = calloc(cells, sizeof(float));
+    r->fj = calloc(cells, sizeof(float));
     r->near = calloc(cells, 1);
     if (!r->c.px || !r->terrain || !r->open || !r->tex_rock || !r->tex_dirt || !r->tex_bg || !r->tex_sand ||
-        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->near) {
+        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->fj || !r->near) {
         render_free(r);
         return -1;
     }
@@ -141,6 +142,7 @@ void render_free(Renderer *r)
     free(r->fw);
     free(r->fp);
     free(r->fs);
+    free(r->fj);
     free(r->near);
     for (int i = 0; i < MENU_MAX; i++)
         free(r->thumbs[i]);
@@ -334,6 +336,7 @@ static void draw_fluids(Renderer *r, Play *p)
     blur(p->mass_water, r->fw, tmp);
     blur(p->mass_poison, r->fp, tmp);
     blur(p->mass_sand, r->fs, tmp);
+    blur(p->mass_jelly, r->fj, tmp);
     free(tmp);
     for (int y = 0; y < SIM_H; y++)
         for (int x = 0; x < SIM_W; x++) {
@@ -344,7 +347,7 @@ static void draw_fluids(Renderer *r, Play *p)
                     if (xx < 0 || yy < 0 || xx >= SIM_W || yy >= SIM_H)
                         continue;
                     size_t k = (size_t)yy * SIM_W + xx;
-                    float v = r->fw[k] + r->fp[k] + r->fs[k];
+                    float v = r->fw[k] + r->fp[k] + r->fs[k] + r->fj[k];
                     if (v > m)
                         m = v;
                 }
@@ -353,7 +356,8 @@ static void draw_fluids(Renderer *r, Play *p)
     const uint32_t w_light = RGB(96, 186, 255), w_deep = RGB(24, 92, 208), w_rim = RGB(200, 236, 255);
     const uint32_t p_light = RGB(206, 112, 232), p_deep = RGB(110, 30, 150), p_rim = RGB(244, 196, 255);
     uint32_t *frame = r->c.px + (size_t)HUD_H * WIN_W;
-    const float *FW = r->fw, *FP = r->fp, *FS = r->fs;
+    const float *FW = r->fw, *FP = r->fp, *FS = r->fs, *FJ = r->fj;
+    const uint32_t j_light = RGB(150, 238, 120), j_deep = RGB(40, 150, 70), j_rim = RGB(220, 255, 200);
 #pragma omp parallel for schedule(static)
     for (int py = 0; py < FIELD_H; py++) {
         int gy = SIM_H - 1 - py / PX_PER_CELL;
@@ -369,6 +373,21 @@ static void draw_fluids(Renderer *r, Play *p)
             float fx = ax_x.f[px];
             float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
             float fs = w00 * FS[k] + w10 * FS[k + 1] + w01 * FS[k + SIM_W] + w11 * FS[k + SIM_W + 1];
+            float fj = w00 * FJ[k] + w10 * FJ[k + 1] + w01 * FJ[k + SIM_W] + w11 * FJ[k + SIM_W + 1];
+            if (fj > FLUID_THR) {
+                /* jelly: a glossy green body, a light rim, a highlight band */
+                uint32_t c;
+                if (fj < FLUID_THR + 0.08f)
+                    c = j_rim;
+                else {
+                    int t = (int)((fj - FLUID_THR) * (256 / 0.7f));
+                    c = color_mix(j_light, j_deep, t > 256 ? 256 : t);
+                    if (((px + py) / 3) % 9 == 0)
+                        c = color_mix(c, j_rim, 120);
+                }
+                frow[px] = color_mix(frow[px], c, 236);
+                continue;
+            }
             if (fs > SAND_THR) {
                 float t = (fs - SAND_THR) * 1.5f;
                 frow[px] = color_scale(r->tex_sand[(size_t)py * FIELD_W + px], 200 + (int)(40 * (t > 1 ? 1 : t)));
@@ -1138,6 +1157,7 @@ static uint32_t map_color(char ch, int x, int y)
     case MAP_WATER: return RGB(50, 140 + n, 240);
     case MAP_POISON: return RGB(160, 60, 200);
     case MAP_ALGAE: return RGB(60, 150, 70);
+    case MAP_JELLY: return RGB(120, 220, 110);
     default:
         if (LEVEL_GATE_OF(ch))
             return (x + y) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);

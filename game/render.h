@@ -48,7 +48,7 @@ typedef struct Renderer {
     uint32_t *terrain;             /* FIELD_W x FIELD_H cached background + terrain */
     uint8_t *open;                 /* FIELD_W x FIELD_H: 1 where fluids and sand may be drawn */
     uint32_t *tex_rock, *tex_dirt, *tex_bg, *tex_sand, *tex_pipe;
-    float *fw, *fp, *fs;           /* smoothed fluid / sand fields */
+    float *fw, *fp, *fs, *fj;      /* smoothed fluid / sand / jelly fields */
     uint8_t *near;                 /* SIM_W x SIM_H: something to draw near this cell */
     unsigned terrain_version;
     const Play *terrain_for;
