@@ -18,7 +18,7 @@
  *             3000-particle sand block, 128x128
  *   sparse    water128 placed in the corner of a 1024x1024 domain (same cells,
  *             same particles); compared against water128
- *   game      the largest TaiCro level (levels/12.level by default), with the
+ *   game      a large TaiCro level (bench/flood.level by default), with the
  *             game's materials, after the scene has settled: most sand at rest
  *
  * Every measurement starts from a fresh world, warms up, then times a fixed
@@ -372,7 +372,7 @@ static int serve(const Scene *sc, int threads, const char *level) {
 
 int main(int argc, char **argv) {
     int runs = 7, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
-    const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv", *served = NULL;
+    const char *only = NULL, *level = "bench/flood.level", *csv = "build/bench.csv", *served = NULL;
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);
         else if (!strcmp(argv[a], "-s") && a + 1 < argc) only = argv[++a];

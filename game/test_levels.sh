@@ -1,6 +1,7 @@
 #!/bin/sh
-# TaiCro level tests: every level must be WON by replaying its reference solution
-# (levels/NN.solution) and must NOT be won when nobody digs (negative control);
+# TaiCro level tests: every level must be WON with all three ducks by replaying its
+# reference solution (levels/NN.solution) and must NOT be won when nobody digs
+# (negative control);
 # a level's NN.naive replay (the obvious straight dig), where there is one, must
 # not collect all three ducks.
 # Usage: game/test_levels.sh path/to/taicro levels-dir
@@ -20,8 +21,10 @@ run_one() { # kind level-file
         if [ ! -f "$sol" ]; then echo "FAIL $base solution: $sol is missing" > "$OUT/$base.$kind"; return; fi
         OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" --replay "$sol" > "$OUT/$base.$kind.log" 2>&1
         rc=$?
-        if [ $rc -eq 0 ]; then st=ok; else st=FAIL; fi
-        echo "$st $base solution (exit $rc, must be 0): $(tail -n 1 "$OUT/$base.$kind.log")" > "$OUT/$base.$kind"
+        # won (exit 0) with all three ducks
+        if [ $rc -eq 0 ] && grep -q "^level .* ducks 3/3" "$OUT/$base.$kind.log"; then st=ok; else st=FAIL; fi
+        echo "$st $base solution (exit $rc, must be 0 with 3 ducks): $(tail -n 1 "$OUT/$base.$kind.log")" \
+            > "$OUT/$base.$kind"
     elif [ "$kind" = naive ]; then
         OMP_NUM_THREADS=1 "$TAICRO" --headless --levels "$DIR" --level "$lvl" --replay "$DIR/$base.naive" \
             > "$OUT/$base.$kind.log" 2>&1
