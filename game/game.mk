@@ -56,7 +56,7 @@ test-game: test-game-units test-game-levels
 SHOT = $(TAICRO) --headless --quiet
 screenshots: $(TAICRO)
 	@mkdir -p $(GAME_SHOTS)
-	printf 'unlocked 7\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\n' > $(BUILD)/shot-progress.txt
+	printf 'unlocked 12\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\nbest 7 3\nbest 8 1\nbest 9 2\nbest 10 3\nbest 11 1\n' > $(BUILD)/shot-progress.txt
 	$(SHOT) --menu --progress $(BUILD)/shot-progress.txt --screenshot $(GAME_SHOTS)/menu.png
 	$(SHOT) --level 3 --replay levels/03.solution --frames 150 --screenshot $(GAME_SHOTS)/level03-sand.png || [ $$? -eq 1 ]
 	$(SHOT) --level 8 --replay levels/08.solution --frames 200 --screenshot $(GAME_SHOTS)/level08-poison.png || [ $$? -eq 1 ]
@@ -67,6 +67,11 @@ screenshots: $(TAICRO)
 	$(SHOT) --level 10 --screenshot $(GAME_SHOTS)/level10-poisoned-bath.png || [ $$? -eq 1 ]
 	$(SHOT) --level 13 --replay levels/13.solution --frames 700 --screenshot $(GAME_SHOTS)/level13-switch-gate.png || [ $$? -eq 1 ]
 	$(SHOT) --level 14 --replay levels/14.solution --frames 400 --screenshot $(GAME_SHOTS)/level14-algae.png || [ $$? -eq 1 ]
-	printf 'unlocked 12\nbest 1 3\nbest 2 2\nbest 3 3\nbest 4 1\nbest 5 3\nbest 6 2\nbest 7 3\nbest 8 3\nbest 9 1\nbest 10 3\nbest 11 2\nbest 12 3\n' > $(BUILD)/shot-end.txt
+	$(SHOT) --level 16 --replay levels/16.solution --frames 400 --screenshot $(GAME_SHOTS)/level16-jelly.png || [ $$? -eq 1 ]
+	$(SHOT) --level 17 --replay levels/17.solution --frames 700 --screenshot $(GAME_SHOTS)/level17-two-gates.png || [ $$? -eq 1 ]
+	$(SHOT) --level 24 --replay levels/24.solution --frames 600 --screenshot $(GAME_SHOTS)/level24-finale.png || [ $$? -eq 1 ]
+	printf 'unlocked 24\n' > $(BUILD)/shot-end.txt
+	for l in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24; do \
+	  echo "best $$l $$(( (l * 7) % 4 == 0 ? 2 : 3 ))" >> $(BUILD)/shot-end.txt; done
 	$(SHOT) --end-screen --progress $(BUILD)/shot-end.txt --screenshot $(GAME_SHOTS)/end.png
 	@ls -l $(GAME_SHOTS)

@@ -1309,7 +1309,8 @@ void render_end(Renderer *r, const Level *levels, int count, const Progress *pro
     snprintf(buf, sizeof buf, "Ducks: %d of %d", ducks, all);
     canvas_text_centered(c, WIN_W / 2, 276, 3, RGB(255, 230, 130), buf);
     /* every level's best */
-    int cols = count <= 12 ? 4 : 6, cw = 220;
+    /* up to 24 levels in four columns of up to six rows, more in six narrower columns */
+    int cols = count <= 24 ? 4 : 6, cw = cols == 4 ? 220 : 150;
     int x0 = (WIN_W - cols * cw) / 2;
     for (int i = 0; i < count; i++) {
         int x = x0 + (i % cols) * cw, y = 320 + (i / cols) * 30;
