@@ -208,6 +208,15 @@ static void test_level_errors(void)
                   L.spouts[0].on == 1.5f && L.spouts[0].start == 1.0f && L.count_algae == 1,
               "a timed spout and algae: %s", err);
         free(t);
+        t = make_level(WITH(""), 30, 30, 'j', LEVEL_H);
+        unsigned char busy[LEVEL_H][LEVEL_W];
+        int ok = parse(t, &L, err, sizeof err) == 0;
+        if (ok)
+            level_busy_cells(&L, busy);
+        CHECK(ok && L.count_jelly == 1 && L.map[30][30] == 'j' && !level_is_solid_char('j') && busy[30][30] &&
+                  busy[29][31],
+              "a jelly cell: counted, not solid terrain, kept free of the hint: %s", err);
+        free(t);
     }
     t = make_level(WITH("switch: 20 28 4 2 30"), -1, 0, 0, LEVEL_H);
     expect_error(t, 7, 1, "switch 1 opens gate '1', but the map has no '1' cells");
