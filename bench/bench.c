@@ -18,16 +18,16 @@
  *             3000-particle sand block, 128x128
  *   sparse    water128 placed in the corner of a 1024x1024 domain (same cells,
  *             same particles); compared against water128
- *   game      the largest TaiCro level (levels/12.level by default), with the
+ *   game      a large TaiCro level (bench/flood.level by default), with the
  *             game's materials, after the scene has settled: most sand at rest
  *   settled   matter at rest: 59944 sand particles in a layer across a basin
  *             of 256x128 cells of 1/128 m with 20320 water particles on it,
  *             settled for 8 s, and a thin trickle of water (8 particles a
  *             frame) poured in on the left
  *
- * Every scene runs with sleeping blocks on and off (mpm_world_set_sleep) after
- * the same warm-up (with sleep on), interleaved; the table gives each run's
- * time with sleep on over off. A library without sleep (MPM_HAS_SLEEP
+ * Every scene runs with sleeping blocks on and off (mpm_world_set_sleep),
+ * interleaved, each warmed up in its own mode (the settled scene: both from
+ * the same settled state); the table gives the time with sleep on over off. A library without sleep (MPM_HAS_SLEEP
  * undefined: an older revision under make bench-pair) runs with it off only.
  *
  * Every measurement starts from a fresh world, warms up, then times a fixed
@@ -477,7 +477,7 @@ static int serve(const Scene *sc, int threads, int sleep, const char *level) {
 
 int main(int argc, char **argv) {
     int runs = 7, nthreads = 2, threads[MAX_THREADS] = {1, 2}, pair = 0;
-    const char *only = NULL, *level = "levels/12.level", *csv = "build/bench.csv", *served = NULL;
+    const char *only = NULL, *level = "bench/flood.level", *csv = "build/bench.csv", *served = NULL;
     int serve_sleep = 0;
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-r") && a + 1 < argc) runs = atoi(argv[++a]);

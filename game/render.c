@@ -118,9 +118,10 @@ int render_init(Renderer *r)
     r->fw = calloc(cells, sizeof(float));
     r->fp = calloc(cells, sizeof(float));
     r->fs = calloc(cells, sizeof(float));
+    r->fj = calloc(cells, sizeof(float));
     r->near = calloc(cells, 1);
     if (!r->c.px || !r->terrain || !r->open || !r->tex_rock || !r->tex_dirt || !r->tex_bg || !r->tex_sand ||
-        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->near) {
+        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->fj || !r->near) {
         render_free(r);
         return -1;
     }
@@ -141,6 +142,7 @@ void render_free(Renderer *r)
     free(r->fw);
     free(r->fp);
     free(r->fs);
+    free(r->fj);
     free(r->near);
     for (int i = 0; i < MENU_MAX; i++)
         free(r->thumbs[i]);
@@ -334,6 +336,7 @@ static void draw_fluids(Renderer *r, Play *p)
     blur(p->mass_water, r->fw, tmp);
     blur(p->mass_poison, r->fp, tmp);
     blur(p->mass_sand, r->fs, tmp);
+    blur(p->mass_jelly, r->fj, tmp);
     free(tmp);
     for (int y = 0; y < SIM_H; y++)
         for (int x = 0; x < SIM_W; x++) {
@@ -344,7 +347,7 @@ static void draw_fluids(Renderer *r, Play *p)
                     if (xx < 0 || yy < 0 || xx >= SIM_W || yy >= SIM_H)
                         continue;
                     size_t k = (size_t)yy * SIM_W + xx;
-                    float v = r->fw[k] + r->fp[k] + r->fs[k];
+                    float v = r->fw[k] + r->fp[k] + r->fs[k] + r->fj[k];
                     if (v > m)
                         m = v;
                 }
@@ -353,7 +356,8 @@ static void draw_fluids(Renderer *r, Play *p)
     const uint32_t w_light = RGB(96, 186, 255), w_deep = RGB(24, 92, 208), w_rim = RGB(200, 236, 255);
     const uint32_t p_light = RGB(206, 112, 232), p_deep = RGB(110, 30, 150), p_rim = RGB(244, 196, 255);
     uint32_t *frame = r->c.px + (size_t)HUD_H * WIN_W;
-    const float *FW = r->fw, *FP = r->fp, *FS = r->fs;
+    const float *FW = r->fw, *FP = r->fp, *FS = r->fs, *FJ = r->fj;
+    const uint32_t j_light = RGB(150, 238, 120), j_deep = RGB(40, 150, 70), j_rim = RGB(220, 255, 200);
 #pragma omp parallel for schedule(static)
     for (int py = 0; py < FIELD_H; py++) {
         int gy = SIM_H - 1 - py / PX_PER_CELL;
@@ -369,6 +373,21 @@ static void draw_fluids(Renderer *r, Play *p)
             float fx = ax_x.f[px];
             float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
             float fs = w00 * FS[k] + w10 * FS[k + 1] + w01 * FS[k + SIM_W] + w11 * FS[k + SIM_W + 1];
+            float fj = w00 * FJ[k] + w10 * FJ[k + 1] + w01 * FJ[k + SIM_W] + w11 * FJ[k + SIM_W + 1];
+            if (fj > FLUID_THR) {
+                /* jelly: a glossy green body, a light rim, a highlight band */
+                uint32_t c;
+                if (fj < FLUID_THR + 0.08f)
+                    c = j_rim;
+                else {
+                    int t = (int)((fj - FLUID_THR) * (256 / 0.7f));
+                    c = color_mix(j_light, j_deep, t > 256 ? 256 : t);
+                    if (((px + py) / 3) % 9 == 0)
+                        c = color_mix(c, j_rim, 120);
+                }
+                frow[px] = color_mix(frow[px], c, 236);
+                continue;
+            }
             if (fs > SAND_THR) {
                 float t = (fs - SAND_THR) * 1.5f;
                 frow[px] = color_scale(r->tex_sand[(size_t)py * FIELD_W + px], 200 + (int)(40 * (t > 1 ? 1 : t)));
@@ -1053,18 +1072,43 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
 
 typedef struct MenuLayout {
     int cols, tw, th, x0, y0, gap_x, row_h;
+    int chapters;   /* > 0: one row of PROGRESS_CHAPTER_SIZE tiles per chapter, under its heading */
+    int label_h;    /* the label strip under a thumbnail */
+    int head_h;     /* a chapter's heading above its row */
 } MenuLayout;
 
 static MenuLayout menu_layout(int count)
 {
     MenuLayout m;
+    memset(&m, 0, sizeof m);
+    m.y0 = 124;
+    int avail = WIN_H - m.y0 - 58;          /* leave room for the footer */
+    if (count > 12) {
+        /* chapters: the number and ducks on one line, the name on a second */
+        m.chapters = (count + PROGRESS_CHAPTER_SIZE - 1) / PROGRESS_CHAPTER_SIZE;
+        m.cols = PROGRESS_CHAPTER_SIZE;
+        m.gap_x = 10;
+        m.label_h = 38;
+        m.head_h = 24;
+        m.tw = (940 - (m.cols - 1) * m.gap_x) / m.cols;
+        m.th = m.tw * LEVEL_H / LEVEL_W;
+        int room = avail / m.chapters - m.head_h - m.label_h - 14;
+        if (m.th > room) {
+            m.th = room;
+            m.tw = m.th * LEVEL_W / LEVEL_H;
+        }
+        m.row_h = m.head_h + m.th + m.label_h + 14;
+        if (avail > m.chapters * m.row_h)
+            m.y0 += (avail - m.chapters * m.row_h) / 2;
+        m.x0 = (WIN_W - (m.cols * m.tw + (m.cols - 1) * m.gap_x)) / 2;
+        return m;
+    }
     m.cols = count <= 12 ? 4 : count <= 20 ? 5 : 6;
     m.gap_x = 24;
-    m.y0 = 124;
+    m.label_h = 26;
     int rows = (count + m.cols - 1) / m.cols;
     if (rows < 1)
         rows = 1;
-    int avail = WIN_H - m.y0 - 58;          /* leave room for the footer */
     int th = avail / rows - 40;             /* label strip + gap below each thumbnail */
     int tw = th * LEVEL_W / LEVEL_H;
     int maxw = (900 - (m.cols - 1) * m.gap_x) / m.cols;
@@ -1081,12 +1125,22 @@ static MenuLayout menu_layout(int count)
     return m;
 }
 
+/* Top-left corner of level i's thumbnail. */
+static void menu_tile(const MenuLayout *m, int i, int *tx, int *ty)
+{
+    *tx = m->x0 + (i % m->cols) * (m->tw + m->gap_x);
+    *ty = m->y0 + (i / m->cols) * m->row_h + m->head_h;
+}
+
+int render_menu_cols(int count) { return menu_layout(count).cols; }
+
 int render_menu_hit(int count, int x, int y)
 {
     MenuLayout m = menu_layout(count);
     for (int i = 0; i < count; i++) {
-        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
-        if (x >= tx && x < tx + m.tw && y >= ty && y < ty + m.th + 30)
+        int tx, ty;
+        menu_tile(&m, i, &tx, &ty);
+        if (x >= tx && x < tx + m.tw && y >= ty && y < ty + m.th + m.label_h + 4)
             return i;
     }
     return -1;
@@ -1103,6 +1157,7 @@ static uint32_t map_color(char ch, int x, int y)
     case MAP_WATER: return RGB(50, 140 + n, 240);
     case MAP_POISON: return RGB(160, 60, 200);
     case MAP_ALGAE: return RGB(60, 150, 70);
+    case MAP_JELLY: return RGB(120, 220, 110);
     default:
         if (LEVEL_GATE_OF(ch))
             return (x + y) % 2 ? RGB(230, 184, 40) : RGB(44, 40, 36);
@@ -1167,12 +1222,26 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
     canvas_text_shadow(c, WIN_W / 2 - 140, 22, 8, RGB(110, 200, 255), "TAICRO");
     canvas_text_shadow(c, WIN_W / 2 - 140, 92, 2, RGB(255, 236, 200), "Dig to guide the water to the croc's bath");
 
+    int ducks = progress_ducks(prog);
+    for (int k = 0; k < m.chapters; k++) {
+        /* the chapter's heading: its number, and the ducks it needs while closed */
+        char head[96];
+        int need = progress_chapter_need(k + 1), y = m.y0 + k * m.row_h + 4;
+        if (ducks >= need)
+            snprintf(head, sizeof head, "Chapter %d", k + 1);
+        else
+            snprintf(head, sizeof head, "Chapter %d  -  opens with %d ducks (you have %d)", k + 1, need, ducks);
+        canvas_text_shadow(c, m.x0, y, 2, ducks >= need ? RGB(255, 236, 200) : RGB(200, 170, 150), head);
+        if (ducks < need)
+            canvas_duck(c, m.x0 + canvas_text_width(head, 2) + 10, y - 2, 1, 0);
+    }
     for (int i = 0; i < count; i++) {
-        int tx = m.x0 + (i % m.cols) * (m.tw + m.gap_x), ty = m.y0 + (i / m.cols) * m.row_h;
+        int tx, ty;
+        menu_tile(&m, i, &tx, &ty);
         int locked = i + 1 > unlocked;
         uint32_t border = i == sel ? RGB(255, 220, 90) : i == hover ? RGB(200, 220, 255) : RGB(20, 14, 22);
-        canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + 32, border);
-        canvas_fill(c, tx, ty, m.tw, m.th + 26, RGB(34, 26, 40));
+        canvas_fill(c, tx - 3, ty - 3, m.tw + 6, m.th + m.label_h + 6, border);
+        canvas_fill(c, tx, ty, m.tw, m.th + m.label_h, RGB(34, 26, 40));
         if (r->thumbs[i])
             for (int y = 0; y < m.th; y++)
                 for (int x = 0; x < m.tw; x++) {
@@ -1184,10 +1253,15 @@ void render_menu(Renderer *r, const Level *levels, int count, const Progress *pr
         char buf[80];
         snprintf(buf, sizeof buf, "%d", i + 1);
         canvas_text_shadow(c, tx + 4, ty + m.th + 6, 2, locked ? RGB(120, 110, 110) : RGB(120, 210, 255), buf);
-        int nx = tx + 8 + canvas_text_width(buf, 2);
+        int nx = tx + 8 + canvas_text_width(buf, 2), ny = ty + m.th + 10;
         int maxc = (m.tw - (nx - tx) - 56) / 6;
+        if (m.chapters) { /* the name on its own line */
+            nx = tx + 4;
+            ny = ty + m.th + 26;
+            maxc = (m.tw - 6) / 6;
+        }
         snprintf(buf, sizeof buf, "%.*s", maxc > 0 ? maxc : 0, levels[i].name);
-        canvas_text_shadow(c, nx + 2, ty + m.th + 10, 1, locked ? RGB(120, 110, 110) : RGB(255, 240, 210), buf);
+        canvas_text_shadow(c, nx + 2, ny, 1, locked ? RGB(120, 110, 110) : RGB(255, 240, 210), buf);
         int best = prog->best[i];
         for (int d = 0; d < LEVEL_DUCKS; d++)
             canvas_duck(c, tx + m.tw - 52 + d * 17, ty + m.th + 7, 1, best > d ? 1 : 0);
@@ -1235,7 +1309,8 @@ void render_end(Renderer *r, const Level *levels, int count, const Progress *pro
     snprintf(buf, sizeof buf, "Ducks: %d of %d", ducks, all);
     canvas_text_centered(c, WIN_W / 2, 276, 3, RGB(255, 230, 130), buf);
     /* every level's best */
-    int cols = count <= 12 ? 4 : 6, cw = 220;
+    /* up to 24 levels in four columns of up to six rows, more in six narrower columns */
+    int cols = count <= 24 ? 4 : 6, cw = cols == 4 ? 220 : 150;
     int x0 = (WIN_W - cols * cw) / 2;
     for (int i = 0; i < count; i++) {
         int x = x0 + (i % cols) * cw, y = 320 + (i / cols) * 30;

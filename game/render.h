@@ -48,7 +48,7 @@ typedef struct Renderer {
     uint32_t *terrain;             /* FIELD_W x FIELD_H cached background + terrain */
     uint8_t *open;                 /* FIELD_W x FIELD_H: 1 where fluids and sand may be drawn */
     uint32_t *tex_rock, *tex_dirt, *tex_bg, *tex_sand, *tex_pipe;
-    float *fw, *fp, *fs;           /* smoothed fluid / sand fields */
+    float *fw, *fp, *fs, *fj;      /* smoothed fluid / sand / jelly fields */
     uint8_t *near;                 /* SIM_W x SIM_H: something to draw near this cell */
     unsigned terrain_version;
     const Play *terrain_for;
@@ -93,5 +93,7 @@ void render_end(Renderer *r, const Level *levels, int count, const Progress *pro
 
 /* Menu layout: the level tile under window pixel (x, y), or -1. */
 int render_menu_hit(int count, int x, int y);
+/* Tiles per row of the menu (the arrow keys' step up and down). */
+int render_menu_cols(int count);
 
 #endif
