@@ -92,6 +92,8 @@ struct mpmStepScratch {
     int *srun;            /* sleeping particles as runs [srun[2r], srun[2r+1]), ascending */
     int nsrun;
     int relist;           /* an edit woke blocks: rebuild the lists before the next scatter */
+    int since_phase;      /* substeps since the last sleep phase */
+    float phase_time;     /* and their seconds */
     uint32_t *pmotion;    /* per particle: the bits of its squared motion in the particle pass (transient) */
 };
 

@@ -36,6 +36,11 @@
 
 #include "scratch.h"
 
+/* Substeps between two sleep phases while no block sleeps (then every
+ * substep: a moving neighbour wakes a sleeping block before the next
+ * scatter). The rest times count the seconds since the last phase. */
+#define MPM_SLEEP_EVERY 8
+
 /* The sleep threshold of w: its squared speed, (m/s)^2. */
 float mpm__sleep_speed2(const mpmWorld *w);
 
@@ -44,7 +49,8 @@ float mpm__sleep_speed2(const mpmWorld *w);
 void mpm__sleep_fold(mpmWorld *w, int a, int b);
 
 /* The sleep phase, on thread 0 between two barriers, before substep ep
- * (after the last substep of h seconds, drift cells since the last sort):
+ * (h seconds of particle passes since the last phase, drift cells since the
+ * last sort):
  * updates every awake block's rest time from the last particle pass, wakes
  * and puts to sleep as the rule says, and unless a sort comes now (sort_now)
  * rebuilds the lists and the split of a team of T when anything changed. */

@@ -7,7 +7,7 @@
  *           FNV-1a 64 checksum of the payload, the sizes of mpmWorldDef and
  *           mpmStats, MPM_MAX_MATERIALS, the float array count, 0x01020304
  *   payload the definition, the stats, the next particle id, the drift since
- *           the last sort, the particle count; the solid tags (one per cell);
+ *           the last sort, the particle count, the sleep phase's schedule; the solid tags (one per cell);
  *           the sort's block offsets; per block its sleep state (asleep,
  *           seconds at rest, the last pass's largest motion, the particles it
  *           fell asleep with: sleep.h); then per particle x, y (double), the
@@ -28,6 +28,7 @@
 #include "materials.h"
 #include "particles.h"
 #include "scratch.h"
+#include "sleep.h"
 #include "solid.h"
 #include "stats.h"
 #include "step.h"
@@ -49,6 +50,8 @@ typedef struct SnapScalars {
     uint64_t next_id;
     float drift;
     int32_t count;
+    int32_t since_phase; /* the sleep phase's schedule (sleep.h) */
+    float phase_time;
 } SnapScalars;
 
 /* Payload bytes for a world of this definition and particle count (saturating). */
@@ -122,6 +125,8 @@ int mpm_world_snapshot(const mpmWorld *cw, void *buf, size_t size) {
     sc.next_id = w->next_id;
     sc.drift = w->drift;
     sc.count = w->p.count;
+    sc.since_phase = w->ss->since_phase;
+    sc.phase_time = w->ss->phase_time;
     Cursor c = {(unsigned char *)buf + sizeof h, 1};
     move(&c, &w->def, sizeof w->def);
     move(&c, &w->stats, sizeof w->stats);
@@ -215,6 +220,7 @@ int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out)
     move(&c, &stats, sizeof stats);
     move(&c, &sc, sizeof sc);
     if (mpm_world_def_check(&def, NULL, 0) != MPM_OK || sc.count < 0 || sc.count > def.capacity ||
+        sc.since_phase < 0 || sc.since_phase > MPM_SLEEP_EVERY || !(sc.phase_time >= 0.0f && mpm__finite(sc.phase_time)) ||
         sc.next_id > (UINT64_C(1) << 32) || (uint64_t)sc.count > sc.next_id ||
         !(sc.drift == MPM_ORDER_INVALID || (sc.drift >= 0.0f && sc.drift <= MPM_MAX_DRIFT)) ||
         payload_bytes(&def, sc.count) != h.payload_bytes || !(stats.time >= 0.0 && stats.time <= 1e300) ||
@@ -240,6 +246,8 @@ int mpm_world_create_from_snapshot(const void *buf, size_t size, mpmWorld **out)
     w->next_id = sc.next_id;
     w->stats = stats; /* the counters; what the particles determine is computed again (below) */
     w->drift = sc.drift;
+    w->ss->since_phase = sc.since_phase;
+    w->ss->phase_time = sc.phase_time;
     if (sc.drift != MPM_ORDER_INVALID) {
         /* the block lists and their costs of the snapshot's order, as the last sort left them */
         const int r[4] = {0, w->nbx, 0, w->nbands};

@@ -86,6 +86,9 @@ float mpm_world_stable_substep(const mpmWorld *w) {
  * read by all after a barrier. */
 typedef struct StepShared {
     int taken, status, grid_bad, part_bad;
+    int sleepers0;            /* sleeping blocks, or blocks an edit woke, when the step began */
+    int since0;               /* and the sleep phase's schedule then (mpmStepScratch) */
+    float rested0;
     int stop;                 /* the progress callback asked to stop */
     mpmProgressFn progress;   /* or NULL */
     void *user;
@@ -102,6 +105,10 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
     int taken = 0, go = 0;
     float h = 0.0f, vm = vmax, cm = cmax, drift = drift0;
     float hprev = w->stats.last_substep; /* the substep the last particle pass moved by */
+    /* the sleep phase's schedule, kept alike by every thread (sleep.h): it runs
+     * before every substep while blocks sleep, else every MPM_SLEEP_EVERY */
+    int sleepers = sh->sleepers0, since = sh->since0;
+    float rested = sh->rested0;
     for (;;) {
         if (go) { /* the substep just done: its speeds set the next bound */
             hprev = h;
@@ -143,10 +150,16 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
         const float moved = drift; /* since the last sort */
         const unsigned ep = epoch0 + (unsigned)taken + 1u;
         mpmTally tally = {0.0, 0.0, 0.0};
-        /* sleep: from the last particle pass's motions (sleep.h) */
+        /* sleep: from the particle passes since the last (sleep.h) */
         if (s->sleep_on) {
-            if (me == 0) mpm__sleep_phase(w, hprev, ep, drift, sort_now, T);
-            mpm__team_barrier(s, T);
+            since++;
+            rested += hprev;
+            if (sleepers || since >= MPM_SLEEP_EVERY) {
+                if (me == 0) mpm__sleep_phase(w, rested, ep, drift, sort_now, T);
+                mpm__team_barrier(s, T);
+                since = 0;
+                rested = 0.0f;
+            }
         }
         /* sort, or split: the sort splits and loads the claims itself */
         if (sort_now) {
@@ -165,6 +178,9 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
         } else {
             mpm__claims_load(w, me);
         }
+        /* read after the sleep phase's and the sort's barriers, before the
+         * next substep's (the only places the sleeping list changes) */
+        sleepers = s->nsocc > 0;
         /* p2g: no barrier after it (see mpm__p2g_scatter) */
         mpm__p2g_scatter(w, t, h, ep, &tally);
         /* grid */
@@ -193,6 +209,8 @@ static void substeps(mpmWorld *w, const mpmMaterialTable *t, float dt, float vma
     if (me == 0) {
         sh->taken = taken;
         w->drift = drift;
+        s->since_phase = since;
+        s->phase_time = rested;
     }
 }
 
@@ -216,7 +234,8 @@ static int step(mpmWorld *w, float dt, mpmProgressFn progress, void *user, doubl
     const int nt = mpm__sort_reserve(w, w->p.count < 2048 ? 1 : mpm__world_threads(w));
     const unsigned epoch0 = w->ss->epoch;
     const float drift0 = w->drift;
-    StepShared sh = {0, MPM_OK, 0, 0, 0, progress, user, interval, omp_get_wtime()};
+    StepShared sh = {0, MPM_OK, 0, 0, w->ss->nsocc > 0 || w->ss->relist, w->ss->since_phase, w->ss->phase_time, 0, progress,
+                     user, interval, omp_get_wtime()};
 #pragma omp parallel num_threads(nt)
     substeps(w, &t, dt, vmax, cmax, drift0, &sh);
     w->ss->epoch = epoch0 + (unsigned)sh.taken + 1u; /* past any epoch this step used */

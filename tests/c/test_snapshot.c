@@ -150,12 +150,12 @@ START_TEST(test_snapshot_refuses_inconsistent_state) {
     for (int f = 0; f < 5; f++) ck_assert_int_ge(mpm_world_step(a, 1.0f / 60.0f), 0);
     size_t n;
     unsigned char *b = snap(a, &n);
-    ck_assert_uint_eq(n, 56 + sizeof(mpmWorldDef) + sizeof(mpmStats) + 16 + 64 * 48 + sizeof(int) * (8 * 6 + 1) +
+    ck_assert_uint_eq(n, 56 + sizeof(mpmWorldDef) + sizeof(mpmStats) + 24 + 64 * 48 + sizeof(int) * (8 * 6 + 1) +
                              8 * 6 * 13 + (size_t)a->p.count * (16 + 4 * MPM_NFLOAT + 1 + 4));
     /* the layout is what the test assumes: a re-checksummed copy restores */
     edit(b, n, 0, "LIBMPMSN", 8, MPM_OK);
     REFUSE(0, "LIBMPMSX", 8);
-    const size_t scal = 56 + sizeof(mpmWorldDef) + sizeof(mpmStats), solid = scal + 16;
+    const size_t scal = 56 + sizeof(mpmWorldDef) + sizeof(mpmStats), solid = scal + 24;
     const size_t blocks = solid + 64 * 48, sleep = blocks + sizeof(int) * (8 * 6 + 1);
     const size_t rest = sleep + 8 * 6, px = sleep + 8 * 6 * 13;
     const size_t count = (size_t)a->p.count;
@@ -177,6 +177,7 @@ START_TEST(test_snapshot_refuses_inconsistent_state) {
     REFUSE(sleep + 3, &half_asleep, 1);       /* a block neither awake nor asleep */
     REFUSE(rest + 8, &minus, 4);              /* a negative time at rest */
     REFUSE(scal + 12, &huge, 4);              /* a count above the capacity */
+    REFUSE(scal + 16, &huge, 4);              /* a sleep phase schedule no step leaves */
     free(b);
     mpm_world_destroy(a);
 }
