@@ -140,10 +140,6 @@ START_TEST(test_sleep_dug_pile_collapses_as_awake) {
     ck_assert_int_gt(off.moved, 50);                      /* and the dig moves a good part of it */
     ck_assert_int_le(abs(on.front - off.front), 1);
     ck_assert_int_le(abs(on.moved - off.moved), off.moved / 50);
-    /* the same at 1 and 4 threads, bit for bit */
-    Dig one = dig(1, 1), four = dig(1, 4);
-    ck_assert_uint_eq(one.hash, on.hash);
-    ck_assert_uint_eq(four.hash, on.hash);
 }
 END_TEST
 
@@ -222,8 +218,9 @@ START_TEST(test_sleep_slow_motion_stays_awake) {
 }
 END_TEST
 
-/* A sleeping world's snapshot steps on bit-identically; edits, gravity and
- * materials wake; sleep off never sleeps; bad sleep settings are refused. */
+/* A sleeping world's snapshot steps on bit-identically at any thread count;
+ * edits, gravity and materials wake; sleep off never sleeps; bad sleep
+ * settings are refused. */
 START_TEST(test_sleep_snapshot_wakes_and_checks) {
     mpmWorld *w = world(64, 48, 9.81f, 1, 2);
     ck_assert_int_gt(mpm_particles_fill_rect(w, MPM_SAND, 0.1f, 0.02f, 0.9f, 0.1f, 4, 0.0f, 0.0f, 7), 0);
@@ -233,16 +230,25 @@ START_TEST(test_sleep_snapshot_wakes_and_checks) {
     size_t sz = mpm_world_snapshot_size(w);
     void *buf = malloc(sz);
     ck_assert_int_eq(mpm_world_snapshot(w, buf, sz), MPM_OK);
-    mpmWorld *c = NULL;
-    ck_assert_int_eq(mpm_world_create_from_snapshot(buf, sz, &c), MPM_OK);
-    ck_assert_int_eq(sleeping(c), sleeping(w));
+    /* restored at 1 and 4 threads, dug, woken and put back to sleep: bit for
+     * bit what the original does at 2 */
+    mpmWorld *c[2] = {NULL, NULL};
+    for (int q = 0; q < 2; q++) {
+        ck_assert_int_eq(mpm_world_create_from_snapshot(buf, sz, &c[q]), MPM_OK);
+        ck_assert_int_eq(mpm_world_set_threads(c[q], q ? 4 : 1), MPM_OK);
+        ck_assert_int_eq(sleeping(c[q]), sleeping(w));
+        ck_assert_int_gt(mpm_particles_erase_circle(c[q], 0.9f, 0.02f, 0.06f, MPM_MASK_ALL), 0);
+    }
     ck_assert_int_gt(mpm_particles_erase_circle(w, 0.9f, 0.02f, 0.06f, MPM_MASK_ALL), 0);
-    ck_assert_int_gt(mpm_particles_erase_circle(c, 0.9f, 0.02f, 0.06f, MPM_MASK_ALL), 0);
-    frames(w, 30);
-    frames(c, 30);
-    ck_assert_uint_eq(mpm_world_hash(c), mpm_world_hash(w));
-    ck_assert_int_eq(sleeping(c), sleeping(w));
-    mpm_world_destroy(c);
+    const int woke = sleeping(w);
+    frames(w, 90);
+    ck_assert_int_lt(woke, n * 9 / 10);
+    for (int q = 0; q < 2; q++) {
+        frames(c[q], 90);
+        ck_assert_uint_eq(mpm_world_hash(c[q]), mpm_world_hash(w));
+        ck_assert_int_eq(sleeping(c[q]), sleeping(w));
+        mpm_world_destroy(c[q]);
+    }
     free(buf);
     /* a change of gravity wakes every block; so does a material's */
     frames(w, 120);
