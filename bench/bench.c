@@ -312,7 +312,9 @@ static int run_once(const Scene *sc, int threads, int sleep, const char *level, 
     }
     r->substeps = st.total_substeps - s0;
     r->particles = n;
+#ifdef MPM_HAS_SLEEP
     r->sleeping = st.sleeping_count;
+#endif
     mpm_world_destroy(w);
     return 1;
 }
