@@ -1,4 +1,4 @@
-/* ad-hoc runner: explore PROBLEM RES CFL PPC VARIANT [verbose]
+/* ad-hoc runner: explore PROBLEM RES CFL PPC VARIANT [ASPECT] (VERBOSE=1: time series; PROFILE=1: the collapse deposit)
  *                explore peer DUMP...   (Taichi dam-break dumps of bench/peers.py --dam-break,
  *                                        measured with libmpm's dam_front and dam_metrics)
  *                explore peers DIR TAG... (one markdown row per TAG and resolution 12, 24, 48: the
@@ -59,11 +59,15 @@ int main(int argc, char **argv) {
         }
         return bad;
     }
-    if (argc < 6) { fprintf(stderr, "usage: explore P RES CFL PPC VARIANT [verbose] | explore peer DUMP...\n"); return 2; }
+    if (argc < 6) { fprintf(stderr, "usage: explore P RES CFL PPC VARIANT [ASPECT] | explore peer DUMP...\n"); return 2; }
     vcfg c = val_cfg(atoi(argv[2]), (float)atof(argv[3]), atoi(argv[4]), 2, atoi(argv[5]));
-    c.verbose = argc > 6;
-    vres (*f[])(vcfg) = {0, p1_free_fall, p2_hydrostatic, p3_dam_break, p4_bar, p5_sand, p6_disks};
+    c.verbose = getenv("VERBOSE") != NULL;
+    c.aspect = argc > 6 ? atof(argv[6]) : 0.0;
+    if (getenv("VAL_THREADS")) c.threads = atoi(getenv("VAL_THREADS"));
+    vres (*f[])(vcfg) = {0, p1_free_fall, p2_hydrostatic, p3_dam_break, p4_bar, p5_sand, p6_disks, p7_collapse};
     vres r = f[atoi(argv[1])](c);
+    if (atoi(argv[1]) == 7 && getenv("PROFILE"))
+        for (int k = 0; k < r.nseries; k++) printf("x/L0 %.4f h/L0 %.4f\n", (k + 0.5) / 8.0, r.series[k]);
     printf("P%s res %d cfl %g ppc %d var %d: ok %d value %.6g exact %.6g err %.4g aux %.4g %.4g %.4g %.4g wall %.2fs substeps %lld particles %d\n",
            argv[1], c.res, c.cfl, c.ppc, c.variant, r.ok, r.value, r.exact, r.err, r.aux[0], r.aux[1], r.aux[2], r.aux[3],
            r.wall, r.substeps, r.particles);

@@ -725,3 +725,142 @@ vres p6_disks(vcfg c) {
     finish(w, &r, t0);
     return r;
 }
+
+/* ===================================================================== 7 ===
+ * Granular column collapse (Lube et al. 2005, J. Fluid Mech. 508, 175-199 and
+ * PRE 72, 041301; Lajeunesse et al. 2005, Phys. Fluids 17, 103302): a column
+ * of the sand preset, L0 wide (c.res cells of 2.5 mm) and H0 = a L0 tall,
+ * against the left wall on the floor (both with the preset's wall friction
+ * 0.6, separate boundary), released under gravity and run until it is at
+ * rest: at least 4 tau (tau = sqrt(H0/g)), then until its kinetic energy is
+ * below 1e-5 M g H0, at most 12 tau.
+ * Front: particles are binned in columns one cell (dx) wide from the wall;
+ * the layer thickness of a column is the area of its particles (V0 J each)
+ * over the column width; walking out from the wall, the front Lf is the
+ * largest particle x in the last column of the unbroken run of columns at
+ * least max(dx/2, 0.02 L0) thick (one particle in a column is dx/4 thick, so
+ * a column needs at least two), so spray, single grains and detached clumps
+ * never count.
+ * value = (Lf - L0)/L0; exact = Lube's law; aux[0] = the final height at the
+ * wall H_f/L0 (the mean thickness of the first cell); aux[1] = the time to
+ * rest / tau; aux[2] = the front of every particle (spray included) (x - L0)/L0;
+ * aux[3] = the final kinetic energy / (M g H0); series[k] = the deposit's
+ * thickness / L0 over x/L0 in [k/8, (k+1)/8) (nseries = 128).
+ * Variants:
+ *   V_REAL     released from rest (F = I, stress-free) at t = 0
+ *   V_ALT1     released from its lithostatic stress: the column is loaded by
+ *              gravity ramped over 10 acoustic periods behind a one-cell gate,
+ *              on a frictionless floor and walls (uniaxial strain), then the
+ *              gate is removed and the friction restored at t = 0
+ *   V_CONTROL  the same column of water (released from rest): must fail
+ *   V_ALT2     floor and wall friction 1.0 instead of 0.6
+ *   V_ALT3     friction angle 35 deg instead of 30 */
+static double collapse_law(double a, double lin, double pw) {
+    double p = pw * pow(a, 2.0 / 3.0), l = lin * a;
+    return l < p ? l : p;
+}
+double collapse_lube(double a) { return collapse_law(a, 1.2, 1.9); }
+double collapse_lajeunesse(double a) { return collapse_law(a, 1.8, 2.3); }
+
+vres p7_collapse(vcfg c) {
+    vres r = res_init();
+    const double dx = 0.0025, g = 9.81, a = c.aspect > 0 ? c.aspect : 1.0;
+    const int nL = c.res;
+    const double L0 = nL * dx, H0 = a * L0, tau = sqrt(H0 / g);
+    /* room for 1.6 x Lajeunesse's runout (water: it runs into the far wall) */
+    int nx = (int)ceil(nL * (1.0 + 1.6 * collapse_lajeunesse(a))) + 8, ny = (int)ceil(nL * a) + 6;
+    nx = (nx + 7) / 8 * 8;
+    ny = (ny + 7) / 8 * 8;
+    mpmWorldDef d = mpm_world_default();
+    d.cell_size = (float)dx;
+    d.grid_width = nx;
+    d.grid_height = ny < 16 ? 16 : ny;
+    d.cfl = c.cfl;
+    d.threads = c.threads;
+    d.capacity = (int)((double)nL * (nL * a + 2) * c.ppc) + 64;
+    const int mat = c.variant == V_CONTROL ? MPM_WATER : MPM_SAND;
+    mpmMaterialDef s = d.materials[mat];
+    if (c.variant == V_ALT2) s.wall_friction = 1.0f;
+    if (c.variant == V_ALT3) s.friction_angle = 35.0f;
+    d.materials[mat] = s;
+    mpmWorld *w = make(&d);
+    if (!w) return r;
+    double t0 = val_now();
+    int np = mpm_particles_fill_rect(w, mat, (float)dx, (float)dx, (float)(dx + L0), (float)(dx + H0), c.ppc, 0, 0, 17);
+    float *xy = malloc(sizeof(float) * 2 * (size_t)np), *J = malloc(sizeof(float) * (size_t)np);
+    int fail = np <= 0;
+    mpmStats st;
+    mpm_world_get_stats(w, &st);
+    const double M = st.total_mass, vol0 = dx * dx / c.ppc;
+    if (c.variant == V_ALT1 && !fail) {
+        /* lithostatic start: uniaxial strain behind a gate, no friction */
+        mpmMaterialDef s0 = s;
+        s0.wall_friction = 0.0f;
+        mpm_world_set_material(w, mat, &s0);
+        mpm_solid_set_rect(w, (float)(dx + L0 + 0.1 * dx), 0.0f, (float)(dx + L0 + 0.9 * dx), (float)(H0 + 4 * dx), 1,
+                           MPM_SOLID_ANY);
+        double cw = sqrt((s.youngs_modulus * (1 - s.poisson_ratio)) /
+                         ((1 + s.poisson_ratio) * (1 - 2 * s.poisson_ratio) * s.density));
+        double ramp = 10 * 4 * H0 / cw, fr = ramp / 100;
+        for (int k = 0; k < 100 && !fail; k++) {
+            mpm_world_set_gravity(w, 0.0f, (float)(-g * 0.5 * (1.0 - cos(M_PI * (k + 1) / 100.0))));
+            fail = step(w, (float)fr, &r);
+        }
+        for (int k = 0; k < 20 && !fail; k++) fail = step(w, (float)fr, &r);
+        mpm_world_set_material(w, mat, &s);
+        mpm_solid_set_rect(w, (float)(dx + L0 + 0.1 * dx), 0.0f, (float)(dx + L0 + 0.9 * dx), (float)(H0 + 4 * dx), 0,
+                           MPM_SOLID_ANY);
+    }
+    double t = 0, frame = tau / 20, ke = 0;
+    while (!fail) {
+        fail = step(w, (float)frame, &r);
+        t += frame;
+        mpm_world_get_stats(w, &st);
+        ke = st.kinetic_energy / (M * g * H0);
+        if (c.verbose) fprintf(stderr, "t/tau %.2f KE/MgH0 %.3g\n", t / tau, ke);
+        if ((t >= 4 * tau && ke < 1e-5) || t >= 12 * tau) break;
+    }
+    mpm_particles_get_positions(w, xy, np);
+    mpm_particles_get_j(w, J, np);
+    const double bw = dx, thr = fmax(0.5 * dx, 0.02 * L0);
+    int nb = nx;
+    double *area = calloc((size_t)nb, sizeof(double)), *xmax = calloc((size_t)nb, sizeof(double));
+    double xall = 0;
+    for (int i = 0; i < np; i++) {
+        double x = xy[2 * i] - dx;
+        int b = (int)(x / bw);
+        if (b < 0) b = 0;
+        if (b >= nb) continue;
+        area[b] += vol0 * J[i];
+        if (x > xmax[b]) xmax[b] = x;
+        if (x > xall) xall = x;
+    }
+    double front = 0;
+    for (int b = 0; b < nb; b++) {
+        if (area[b] / bw < thr) break;
+        front = xmax[b];
+    }
+    r.nseries = 128;
+    for (int k = 0; k < 128; k++) {
+        double s0 = 0;
+        int m = 0;
+        for (int b = 0; b < nb; b++) {
+            double xc = (b + 0.5) * bw / L0;
+            if (xc >= k / 8.0 && xc < (k + 1) / 8.0) { s0 += area[b] / bw; m++; }
+        }
+        r.series[k] = m ? s0 / m / L0 : 0.0;
+    }
+    r.value = (front - L0) / L0;
+    r.exact = collapse_lube(a);
+    r.aux[0] = area[0] / bw / L0;
+    r.aux[1] = t / tau;
+    r.aux[2] = (xall - L0) / L0;
+    r.aux[3] = ke;
+    double lo = 0.8 * collapse_lube(a), hi = 1.2 * collapse_lajeunesse(a);
+    r.err = r.value < lo ? (lo - r.value) / lo : r.value > hi ? (r.value - hi) / hi : 0.0;
+    r.ok = !fail;
+    if (!r.ok) r.err = INFINITY;
+    free(xy); free(J); free(area); free(xmax);
+    finish(w, &r, t0);
+    return r;
+}

@@ -25,6 +25,7 @@ typedef struct vcfg {
     int threads;   /* OpenMP threads (0 = default) */
     int variant;   /* V_* */
     int verbose;   /* print time series to stderr */
+    double aspect; /* column collapse: the aspect ratio a = H0/L0 (0: 1) */
 } vcfg;
 
 typedef struct vres {
@@ -49,6 +50,12 @@ vres p3_dam_break(vcfg c);
 vres p4_bar(vcfg c);
 vres p5_sand(vcfg c);
 vres p6_disks(vcfg c);
+vres p7_collapse(vcfg c);
+
+/* column collapse: the experiments' runout (Lf - L0)/L0 against the aspect
+ * ratio a, each law's two branches joined where they cross */
+double collapse_lube(double a);       /* Lube et al. 2005: 1.2 a, 1.9 a^(2/3) */
+double collapse_lajeunesse(double a); /* Lajeunesse et al. 2005: 1.8 a, 2.3 a^(2/3) */
 
 /* dam break pieces shared with the Taichi peer (bench/peers.py --dam-break) */
 double dam_front(const float *xy, const float *J, int np, double vol0, double dx, double a, double xwall);
