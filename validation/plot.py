@@ -35,6 +35,7 @@ PROBLEMS = {
     "bar": ("4. Elastic bar, fixed-free: period vs 4L/c", "relative error of the period (dimensionless)"),
     "sand": ("5. Sand pile, slow pour: |angle of repose - friction angle|", "error (degrees)"),
     "disks": ("6. Colliding jelly disks: momentum drift", "max |total momentum| / |one disk's momentum|"),
+    "collapse": ("7. Granular column collapse: runout against aspect ratio", "runout (Lf - L0) / L0"),
 }
 # (sweep, code, swept column, colour, part of the Pareto front, label)
 SWEEPS = [("res", "libmpm", "res", "#d62728", True, "resolution sweep"),
@@ -161,7 +162,72 @@ def front_plot(out, fronts_csv, data_csv):
     plt.close(fig)
 
 
+def lube(a):
+    return min(1.2 * a, 1.9 * a ** (2 / 3))
+
+
+def lajeunesse(a):
+    return min(1.8 * a, 2.3 * a ** (2 / 3))
+
+
+def collapse_plots(d):
+    """The column collapse: runout against a (log-log) with both laws and the
+    band, per resolution and start; the deposits h(x) at the sweep's resolution."""
+    rows = read_csv(os.path.join(d, "collapse.csv"))
+    out = os.path.join(d, "collapse.png")
+    fig, ax = plt.subplots(figsize=(8.4, 5.4), dpi=110)
+    import numpy as np  # noqa: E402 (matplotlib's dependency)
+    a = np.geomspace(0.4, 10, 200)
+    lo, hi = [0.8 * lube(x) for x in a], [1.2 * lajeunesse(x) for x in a]
+    ax.fill_between(a, lo, hi, color="#dddddd", label="band [0.8 Lube, 1.2 Lajeunesse]")
+    ax.plot(a, [lube(x) for x in a], "k-", lw=1.3, label="Lube et al. 2005: 1.2 a, 1.9 a^(2/3)")
+    ax.plot(a, [lajeunesse(x) for x in a], "k--", lw=1.3, label="Lajeunesse et al. 2005: 1.8 a, 2.3 a^(2/3)")
+    res = sorted({int(r["res"]) for r in rows if r["start"] == "rest"})
+    shades = ["#fcbba1", "#fb6a4a", "#cb181d", "#67000d"]
+    for k, rr in enumerate(res):
+        pts = sorted((num(r["aspect"]), num(r["runout"])) for r in rows if r["start"] == "rest" and int(r["res"]) == rr)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=shades[k % 4], ms=5, lw=1.2,
+                label=f"libmpm sand, from rest, {rr} cells over L0")
+    lit = sorted((num(r["aspect"]), num(r["runout"])) for r in rows if r["start"] == "lithostatic")
+    if lit:
+        ax.plot([p[0] for p in lit], [p[1] for p in lit], "s:", color="#2171b5", ms=6, mfc="none", lw=1.2,
+                label=f"libmpm sand, from lithostatic stress, {rows[[r['start'] for r in rows].index('lithostatic')]['res']} cells")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("aspect ratio a = H0 / L0")
+    ax.set_ylabel("runout (Lf - L0) / L0")
+    ax.set_title("7. Granular column collapse: runout against aspect ratio", fontsize=11)
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+        axis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:.3g}" if round(v / 10 ** math.floor(math.log10(v) + 1e-9)) in (2, 5) else ""))
+    ax.grid(True, which="major", color="#bbbbbb", lw=0.6)
+    ax.grid(True, which="minor", color="#eeeeee", lw=0.5)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
+    fig.savefig(out, bbox_inches="tight")
+    plt.close(fig)
+    prof = read_csv(os.path.join(d, "collapse_profiles.csv"))
+    pout = os.path.join(d, "collapse_profiles.png")
+    fig, ax = plt.subplots(figsize=(9.0, 4.6), dpi=110)
+    cols = [c for c in prof[0] if c.startswith("a")]
+    cmap = plt.get_cmap("viridis")
+    xs = [num(r["x_over_L0"]) for r in prof]
+    for k, c in enumerate(cols):
+        ys = [num(r[c]) for r in prof]
+        last = max((i for i, y in enumerate(ys) if y > 0), default=0)
+        ax.plot(xs[:last + 2], ys[:last + 2], "-", color=cmap(k / max(1, len(cols) - 1)), lw=1.4, label=f"a = {c[1:]}")
+    ax.set_xlabel("x / L0 (from the wall)")
+    ax.set_ylabel("deposit thickness h / L0")
+    ax.set_title("7. Granular column collapse: final deposits (from rest, the sweep's resolution)", fontsize=11)
+    ax.grid(True, color="#dddddd", lw=0.6)
+    ax.legend(loc="upper right", fontsize=9, frameon=False)
+    fig.savefig(pout, bbox_inches="tight")
+    plt.close(fig)
+    return [out, pout]
+
+
 def plot_problem(name, d, data_csv):
+    if name == "collapse":
+        return collapse_plots(d)
     rows = read_csv(os.path.join(d, name + ".csv"))
     title, ylabel = PROBLEMS[name]
     out = os.path.join(d, name + ".png")

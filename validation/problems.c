@@ -754,7 +754,12 @@ vres p6_disks(vcfg c) {
  *              gate is removed and the friction restored at t = 0
  *   V_CONTROL  the same column of water (released from rest): must fail
  *   V_ALT2     floor and wall friction 1.0 instead of 0.6
- *   V_ALT3     friction angle 35 deg instead of 30 */
+ *   V_ALT3     friction angle 35 deg instead of 30
+ *   V_ALT4     rate-independent sand: the preset without its mu(I) rise
+ *              (friction_delta 0)
+ *   V_ALT5     rate-independent sand 10 times stiffer (E 3.5e6 Pa)
+ * For investigations the environment overrides the sand's parameters:
+ * COLLAPSE_E (Pa), COLLAPSE_DMU, COLLAPSE_I0, COLLAPSE_D (m). */
 static double collapse_law(double a, double lin, double pw) {
     double p = pw * pow(a, 2.0 / 3.0), l = lin * a;
     return l < p ? l : p;
@@ -782,6 +787,13 @@ vres p7_collapse(vcfg c) {
     mpmMaterialDef s = d.materials[mat];
     if (c.variant == V_ALT2) s.wall_friction = 1.0f;
     if (c.variant == V_ALT3) s.friction_angle = 35.0f;
+    if (c.variant == V_ALT4 || c.variant == V_ALT5) s.friction_delta = 0.0f;
+    if (c.variant == V_ALT5) s.youngs_modulus *= 10.0f;
+    /* investigation only (val_explore): override the sand's E and mu(I) parameters */
+    if (getenv("COLLAPSE_E")) s.youngs_modulus = (float)atof(getenv("COLLAPSE_E"));
+    if (getenv("COLLAPSE_DMU")) s.friction_delta = (float)atof(getenv("COLLAPSE_DMU"));
+    if (getenv("COLLAPSE_I0")) s.friction_i0 = (float)atof(getenv("COLLAPSE_I0"));
+    if (getenv("COLLAPSE_D")) s.grain_diameter = (float)atof(getenv("COLLAPSE_D"));
     d.materials[mat] = s;
     mpmWorld *w = make(&d);
     if (!w) return r;
@@ -817,7 +829,20 @@ vres p7_collapse(vcfg c) {
         t += frame;
         mpm_world_get_stats(w, &st);
         ke = st.kinetic_energy / (M * g * H0);
-        if (c.verbose) fprintf(stderr, "t/tau %.2f KE/MgH0 %.3g\n", t / tau, ke);
+        if (c.verbose) {
+            /* investigation: the share of particles at the cone's tip (F a rotation: stress-free) */
+            float *Fd = malloc(sizeof(float) * 4 * (size_t)np);
+            int ntip = 0;
+            mpm_particles_get_deformation(w, Fd, np);
+            for (int i = 0; i < np; i++) {
+                const float *f = Fd + 4 * i;
+                double fro = (double)f[0] * f[0] + (double)f[1] * f[1] + (double)f[2] * f[2] + (double)f[3] * f[3];
+                double det = (double)f[0] * f[3] - (double)f[1] * f[2];
+                if (fabs(fro - 2.0) < 1e-5 && fabs(det - 1.0) < 1e-5) ntip++;
+            }
+            free(Fd);
+            fprintf(stderr, "t/tau %.2f KE/MgH0 %.3g stress-free %.3f\n", t / tau, ke, (double)ntip / np);
+        }
         if ((t >= 4 * tau && ke < 1e-5) || t >= 12 * tau) break;
     }
     mpm_particles_get_positions(w, xy, np);
@@ -825,7 +850,18 @@ vres p7_collapse(vcfg c) {
     const double bw = dx, thr = fmax(0.5 * dx, 0.02 * L0);
     int nb = nx;
     double *area = calloc((size_t)nb, sizeof(double)), *xmax = calloc((size_t)nb, sizeof(double));
-    double xall = 0;
+    double xall = 0, jsum = 0;
+    for (int i = 0; i < np; i++) jsum += J[i];
+    if (c.verbose) {
+        double *top = calloc((size_t)nx, sizeof(double)), ga = 0;
+        for (int i = 0; i < np; i++) {
+            int b = (int)((xy[2 * i] - dx) / dx);
+            if (b >= 0 && b < nx && xy[2 * i + 1] - dx > top[b]) top[b] = xy[2 * i + 1] - dx;
+        }
+        for (int b = 0; b < nx; b++) ga += top[b] * dx;
+        fprintf(stderr, "mean J of the deposit %.4f, area under the top surface / L0 H0 %.4f\n", jsum / np, ga / (L0 * H0));
+        free(top);
+    }
     for (int i = 0; i < np; i++) {
         double x = xy[2 * i] - dx;
         int b = (int)(x / bw);

@@ -1,4 +1,4 @@
-/* make test-accuracy: quick coarse versions of validation problems 1-5 with
+/* make test-accuracy: quick coarse versions of validation problems 1-5 and 7 with
  * the bands of docs/ACCURACY.md, each with its negative control, which must FAIL the
  * band. One line per check; the last line is "N passed, N failed". */
 #include "val.h"
@@ -36,6 +36,9 @@ static int b3shift(const vres *r) { return r->aux[3] <= 0.06 && r->aux[2] >= 0.0
 static int b3slope(const vres *r) { return fabs(r->aux[0] - r->aux[1]) <= 0.10 * r->aux[1]; }
 static int b4(const vres *r) { return r->err <= 0.01; }
 static int b5(const vres *r) { return r->err <= 3.0; }
+/* column collapse: p7_collapse's err is 0 inside [0.8 Lube, 1.2 Lajeunesse] */
+static int b7(const vres *r) { return r->err == 0.0; }
+#define COLLAPSE_TEST_RES 16
 
 int main(void) {
     int th = getenv("VAL_THREADS") ? atoi(getenv("VAL_THREADS")) : 2;
@@ -85,6 +88,26 @@ int main(void) {
     r = p5_sand(val_cfg(128, 0.5f, 4, th, V_CONTROL));
     snprintf(s, sizeof s, "slope %.2f deg vs friction angle %.1f deg", r.value, r.exact);
     check("5 control: frictionless floor", s, r, b5, "within 3 deg", 0);
+
+    /* 7: the column collapse at a short and a tall column, L0 of COLLAPSE_TEST_RES cells */
+    static const double ca[2] = {1.0, 6.0};
+    for (int k = 0; k < 2; k++) {
+        vcfg c = val_cfg(COLLAPSE_TEST_RES, 0.5f, 4, th, V_REAL);
+        c.aspect = ca[k];
+        r = p7_collapse(c);
+        snprintf(s, sizeof s, "runout %.3f, H_f/L0 %.3f (band %.3f-%.3f)", r.value, r.aux[0], 0.8 * collapse_lube(ca[k]),
+                 1.2 * collapse_lajeunesse(ca[k]));
+        char name[80];
+        snprintf(name, sizeof name, "7 column collapse a = %g, %d cells over L0", ca[k], COLLAPSE_TEST_RES);
+        check(name, s, r, b7, "[0.8 Lube, 1.2 Lajeunesse]", 1);
+    }
+    {
+        vcfg c = val_cfg(COLLAPSE_TEST_RES, 0.5f, 4, th, V_CONTROL);
+        c.aspect = ca[0];
+        r = p7_collapse(c);
+        snprintf(s, sizeof s, "runout %.3f (band %.3f-%.3f)", r.value, 0.8 * collapse_lube(ca[0]), 1.2 * collapse_lajeunesse(ca[0]));
+        check("7 control: a column of water, a = 1", s, r, b7, "[0.8 Lube, 1.2 Lajeunesse]", 0);
+    }
 
     printf("%d passed, %d failed\n", npass, nfail);
     return nfail ? 1 : 0;

@@ -25,6 +25,8 @@ plots: $(VENV)/.ok
 	$(PY) validation/plot.py $(ONLY)
 
 # the full sweeps, then the plots; REPEATS=3 VAL_THREADS=2 by default; `make bench-accuracy ONLY=bar` runs one problem.
+# docs/ACCURACY.md is validation/ACCURACY.in.md, then the tables of the full run (docs/accuracy/tables.md), then
+# the column collapse's section (docs/accuracy/collapse.md, also rewritten by `ONLY=collapse`).
 # The dam break runs its Taichi peer (bench/peers.py --dam-break) in the same run when
 # build/peers-venv has Taichi (make bench-peers installs it); otherwise it says so and runs without.
 PEER_VENV_PY := $(BUILD)/peers-venv/bin/python
@@ -38,4 +40,5 @@ bench-accuracy: $(BUILD)/bench_accuracy $(BUILD)/val_explore $(VENV)/.ok
 	echo "PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)"; \
 	PEER_PY=$$peer $(VAL_ENV) $(BUILD)/bench_accuracy $(ONLY)
 	$(PY) validation/plot.py $(ONLY)
-	@if [ -z "$(ONLY)" ]; then cat validation/ACCURACY.in.md docs/accuracy/tables.md > docs/ACCURACY.md && echo "wrote docs/ACCURACY.md"; fi
+	@if [ -z "$(ONLY)" ] || [ "$(ONLY)" = collapse ]; then \
+	  cat validation/ACCURACY.in.md docs/accuracy/tables.md docs/accuracy/collapse.md > docs/ACCURACY.md && echo "wrote docs/ACCURACY.md"; fi

@@ -40,6 +40,9 @@ _MATERIAL_DOCS = {
     "plastic_j_max": "upper clamp of Jp (SNOW)",
     "friction_angle": "phi, degrees (SAND)",
     "cohesion": "c, Pa (SAND)",
+    "friction_delta": "mu(I) rise mu_2 - mu_s of |tau|/p, in [0, 1) (SAND; 0 = rate-independent)",
+    "friction_i0": "mu(I) I0, the inertial number of half the rise (SAND)",
+    "grain_diameter": "grain diameter d of the inertial number I = gamma_dot d / sqrt(p / rho), m (SAND)",
     "wall_friction": "Coulomb friction against solids (boundary 'separate'), >= 0",
 }
 

@@ -99,12 +99,16 @@ typedef struct mpmMaterialDef {
     float plastic_j_max;   /**< upper clamp of Jp (SNOW) */
     float friction_angle;  /**< phi, degrees (SAND), in [0, 90) */
     float cohesion;        /**< c, Pa (SAND; 0 = cohesionless) */
+    float friction_delta;  /**< mu(I) rheology (SAND): mu_2 - mu_s, the rise of |tau|/p (sin phi at rest) at large I, in [0, 1); 0 = rate-independent */
+    float friction_i0;     /**< mu(I) rheology (SAND): I0, the inertial number of half the rise, > 0 if friction_delta > 0 */
+    float grain_diameter;  /**< mu(I) rheology (SAND): grain diameter d in I = gamma_dot d / sqrt(p / rho), m, > 0 if friction_delta > 0 */
     float wall_friction;   /**< Coulomb friction coefficient against solids (MPM_BOUNDARY_SEPARATE), >= 0 */
 } mpmMaterialDef;
 
 /** Preset: water, rho 1000, K 2e5 Pa (sound speed ~14 m/s: weakly compressible). */
 MPM_API mpmMaterialDef mpm_material_water(void);
-/** Preset: dry sand, rho 1600, E 3.5e5 Pa, nu 0.3, friction angle 30 degrees, wall friction 0.6. */
+/** Preset: dry sand, rho 1600, E 3.5e5 Pa, nu 0.3, friction angle 30 degrees, wall friction 0.6,
+ *  mu(I) rise 0.26 with I0 0.279 (Jop, Forterre & Pouliquen 2006) for 2 mm grains. */
 MPM_API mpmMaterialDef mpm_material_sand(void);
 /** Preset: jelly, rho 1000, E 1e5 Pa, nu 0.3. */
 MPM_API mpmMaterialDef mpm_material_jelly(void);

@@ -213,7 +213,7 @@ MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int 
         /* one elastic or plastic material: F and plasticity across the batch */
         int on[MPM_BATCH];
         bad += update_f(w, i0, n, C[0], C[1], C[2], C[3], dt, on);
-        if (t->plastic[b->mat[0]]) mpm__plasticity_batch(w, b->mat[0], i0, n, on);
+        if (t->plastic[b->mat[0]]) mpm__plasticity_batch(w, b->mat[0], i0, n, on, dt);
         nfix = 0;
         for (int l = 0; l < n; l++) nfix += (fix[l] &= 1) != 0;
     }
@@ -230,7 +230,7 @@ MPM_INLINE int update_batch(mpmWorld *w, const mpmMaterialTable *t, int i0, int 
             if (fix[l] & 2) {
                 int on;
                 bad += update_f(w, i, 1, &C[0][l], &C[1][l], &C[2][l], &C[3][l], dt, &on);
-                if (t->plastic[m]) mpm__plasticity_batch(w, m, i, 1, &on);
+                if (t->plastic[m]) mpm__plasticity_batch(w, m, i, 1, &on, dt);
             }
             if (!same) mpm__extremes_add(e, m, V[0][l] * V[0][l] + V[1][l] * V[1][l], J[l]);
         }
@@ -277,6 +277,6 @@ int MPM_KERNEL(g2p_run)(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, 
     return bad;
 }
 
-void MPM_KERNEL(kernel_plasticity)(mpmWorld *w, int id, int i0, int n, const int *on) {
-    mpm__plasticity_batch(w, id, i0, n, on);
+void MPM_KERNEL(kernel_plasticity)(mpmWorld *w, int id, int i0, int n, const int *on, float dt) {
+    mpm__plasticity_batch(w, id, i0, n, on, dt);
 }

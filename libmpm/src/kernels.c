@@ -24,4 +24,6 @@ const mpmKernels *mpm__kernels_select(void) {
 }
 
 void mpm__stress(const mpmWorld *w, int i, float tau[4]) { w->ss->kern->stress(w, i, tau); }
-void mpm__plasticity(mpmWorld *w, int id, int i0, int n, const int *on) { w->ss->kern->plasticity(w, id, i0, n, on); }
+void mpm__plasticity(mpmWorld *w, int id, int i0, int n, const int *on, float dt) {
+    w->ss->kern->plasticity(w, id, i0, n, on, dt);
+}

@@ -29,7 +29,7 @@ typedef struct mpmKernels {
     /* The models (models.h) as these kernels compile them: the stress of
      * particle i, and the return mapping of a batch of one material. */
     void (*stress)(const mpmWorld *w, int i, float tau[4]);
-    void (*plasticity)(mpmWorld *w, int id, int i0, int n, const int *on);
+    void (*plasticity)(mpmWorld *w, int id, int i0, int n, const int *on, float dt);
 } mpmKernels;
 
 /* The kernels for this CPU: the widest copy the build has and the CPU runs,
@@ -45,13 +45,13 @@ const mpmKernels *mpm__kernels_select(void);
 void mpm__p2g_block(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, float *tile, int ox, int oy, int box[4]);
 int mpm__g2p_run(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, mpmExtremes *e);
 void mpm__kernel_stress(const mpmWorld *w, int i, float tau[4]);
-void mpm__kernel_plasticity(mpmWorld *w, int id, int i0, int n, const int *on);
+void mpm__kernel_plasticity(mpmWorld *w, int id, int i0, int n, const int *on, float dt);
 #ifdef MPM_AVX2_VARIANT
 void mpm__p2g_block_avx2(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, float *tile, int ox, int oy,
                          int box[4]);
 int mpm__g2p_run_avx2(mpmWorld *w, const mpmMaterialTable *t, int i0, int i1, float dt, mpmExtremes *e);
 void mpm__kernel_stress_avx2(const mpmWorld *w, int i, float tau[4]);
-void mpm__kernel_plasticity_avx2(mpmWorld *w, int id, int i0, int n, const int *on);
+void mpm__kernel_plasticity_avx2(mpmWorld *w, int id, int i0, int n, const int *on, float dt);
 #endif
 
 #endif

@@ -73,6 +73,11 @@ mpmMaterialDef mpm_material_sand(void) {
     m.poisson_ratio = 0.3f;
     m.friction_angle = 30.0f;
     m.wall_friction = 0.6f; /* ~ tan 31 deg: a rough floor, so a pile does not slide away */
+    /* mu(I) (Jop, Forterre & Pouliquen 2006): their mu_2 - mu_s = 0.26 and
+     * I0 = 0.279 (glass beads), for grains of 2 mm (coarse sand) */
+    m.friction_delta = 0.26f;
+    m.friction_i0 = 0.279f;
+    m.grain_diameter = 2.0e-3f;
     return m;
 }
 
@@ -135,6 +140,13 @@ int mpm__material_check(const mpmMaterialDef *m, char *why, size_t n) {
         if (!mpm__finite(m->cohesion) || m->cohesion < 0.0f) BAD("sand cohesion must be finite and >= 0");
         if (m->friction_angle == 0.0f && m->cohesion == 0.0f)
             BAD("sand needs friction_angle > 0 or cohesion > 0");
+        if (!mpm__finite(m->friction_delta) || m->friction_delta < 0.0f || m->friction_delta >= 1.0f)
+            BAD("sand friction_delta must be in [0, 1)");
+        if (!mpm__finite(m->friction_i0) || m->friction_i0 < 0.0f || !mpm__finite(m->grain_diameter) ||
+            m->grain_diameter < 0.0f)
+            BAD("sand friction_i0 and grain_diameter must be finite and >= 0");
+        if (m->friction_delta > 0.0f && !(m->friction_i0 >= 1e-6f && m->grain_diameter > 0.0f))
+            BAD("sand with friction_delta > 0 needs friction_i0 >= 1e-6 and grain_diameter > 0");
     }
     return MPM_OK;
 }
@@ -164,6 +176,11 @@ void mpm__material_cache(const mpmMaterialDef *m, mpmMaterialCache *c) {
         float phi = m->friction_angle * 3.14159265358979f / 180.0f;
         c->dp_alpha = (c->lambda + c->mu) * sinf(phi) / (1.41421356f * c->mu);
         c->dp_k = m->cohesion * cosf(phi) / (1.41421356f * c->mu);
+        /* mu(I) (models.h, mpm__sand_rate_dl): |tau|/p rises by friction_delta,
+         * the cone slope by (lambda + mu) friction_delta / (sqrt 2 mu) */
+        c->dp_rate_alpha = (c->lambda + c->mu) * m->friction_delta / (1.41421356f * c->mu);
+        c->dp_rate_q = m->friction_delta > 0.0f
+                           ? 1.41421356f * m->grain_diameter * sqrtf(m->density / (c->lambda + c->mu)) : 0.0f;
     }
 }
 

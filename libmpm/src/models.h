@@ -119,12 +119,37 @@ MPM_INLINE void mpm__stress_hencky(float mu, float lambda, const float F[4], flo
     mpm__usv(U, d, U, tau);
 }
 
+/* The plastic shear strain of one substep under the mu(I) rheology (Jop,
+ * Forterre & Pouliquen 2006, Nature 441, 727-730): mu(I) = mu_s + dmu I / (I0 + I),
+ * I = gamma_dot d / sqrt(p / rho). In the return mapping of Hencky strain the
+ * cone's slope grows with I as alpha(I) = alpha_s + da I / (I0 + I) (da =
+ * (lambda + mu) dmu / (sqrt 2 mu), materials.c), and I follows from the
+ * deviatoric plastic strain dl of this substep: gamma_dot = sqrt 2 dl / dt and
+ * p = -(lambda + mu) tr e, so I = q dl with q = qd / sqrt(-tr e), qd =
+ * sqrt 2 d sqrt(rho / (lambda + mu)) / dt. The projection onto the cone at
+ * the rate it implies is then the root in [0, dg] of
+ *     dl = dg - B q dl / (I0 + q dl),  B = da (-tr e),
+ * with dg the rate-independent multiplier (the distance past the static
+ * cone): q dl^2 + b dl - dg I0 = 0 with b = I0 + q (B - dg), taken in the form
+ * free of cancellation for either sign of b. da = 0 (the rate-independent
+ * limit) gives dl = dg exactly. */
+MPM_INLINE float mpm__sand_rate_dl(float dg, float tr, float da, float qd, float i0) {
+    float g = dg > 0.0f ? dg : 0.0f, nt = -tr > 1e-12f ? -tr : 1e-12f;
+    float q = qd / sqrtf(nt), b = i0 + q * (da * nt - g);
+    float rd = sqrtf(b * b + 4.0f * q * g * i0);
+    float pos = 2.0f * g * i0 / (b + rd > 0.0f ? b + rd : 1.0f);
+    float neg = (rd - b) / (q > 0.0f ? 2.0f * q : 1.0f);
+    return b >= 0.0f ? pos : neg;
+}
+
 /* Sand's return mapping (Klar et al. 2016, Alg. 2 / eq. 27), in Hencky strain
  * e = log sigma: tension beyond cohesion projects to the cone tip (case II),
- * otherwise the deviatoric part shrinks by the plastic multiplier dgamma (case
- * III); inside the cone (case I) F is kept as it is. Cases are selects, not
- * branches. The cone (dp_alpha, dp_k) is fitted in materials.c. */
-MPM_INLINE void mpm__plastic_sand(float a, float k, float F[4]) {
+ * otherwise the deviatoric part shrinks by the plastic multiplier (case III;
+ * dgamma, or with the mu(I) rheology (da > 0) the multiplier of
+ * mpm__sand_rate_dl); inside the cone (case I) F is kept as it is. Cases are
+ * selects, not branches. The cone (dp_alpha, dp_k) and the rate terms (da =
+ * dp_rate_alpha, qd = dp_rate_q / dt, i0) are set in materials.c. */
+MPM_INLINE void mpm__plastic_sand(float a, float k, float da, float qd, float i0, float F[4]) {
     float U[4], sg[2], V[4];
     mpm__svd(F, U, sg, V);
     float e0 = mpm__log_abs(sg[0]), e1 = mpm__log_abs(sg[1]);
@@ -135,7 +160,8 @@ MPM_INLINE void mpm__plastic_sand(float a, float k, float F[4]) {
     float dg = hn + a * tr - k;
     int elastic = !tip & (dg <= 0.0f) & !((sg[0] < 0.0f) | (sg[1] < 0.0f));
     int project = !tip & (dg > 0.0f) & (hn > 0.0f);
-    float f = 1.0f - dg / (project ? hn : 1.0f);
+    float dl = da > 0.0f ? mpm__sand_rate_dl(dg, tr, da, qd, i0) : dg;
+    float f = 1.0f - dl / (project ? hn : 1.0f);
     float tipe = a > 0.0f ? 0.5f * k / (a > 0.0f ? a : 1.0f) : 0.0f;
     e0 = tip ? tipe : project ? 0.5f * tr + h0 * f : e0;
     e1 = tip ? tipe : project ? 0.5f * tr + h1 * f : e1;
@@ -199,8 +225,8 @@ MPM_NOINLINE void mpm__stress_one(const mpmWorld *w, int i, float tau[4]) {
 
 /* The plastic return mapping of particles i0 .. i0+n-1 (n <= MPM_BATCH), all
  * of material id, for the lanes with on[l] set, across the batch, after
- * F^{n+1} = (I + dt C) F^n. */
-MPM_NOINLINE void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on) {
+ * F^{n+1} = (I + dt C) F^n over the substep dt. */
+MPM_NOINLINE void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, const int *on, float dt) {
     mpmParticles *p = &w->p;
     const mpmMaterialDef *m = &w->def.materials[id];
     const mpmMaterialCache *c = &w->cache[id];
@@ -209,6 +235,7 @@ MPM_NOINLINE void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, cons
     /* constants in locals: the stores below could alias the material tables */
     const float lo = 1.0f - m->critical_compression, hi = 1.0f + m->critical_stretch;
     const float jmin = m->plastic_j_min, jmax = m->plastic_j_max, a = c->dp_alpha, k = c->dp_k;
+    const float da = c->dp_rate_alpha, qd = c->dp_rate_q / dt, i0r = m->friction_i0;
     if (m->model == MPM_MODEL_SNOW) {
         for (int l = 0; l < n; l++) {
             float F[4] = {f00[l], f01[l], f10[l], f11[l]}, j = jp[l];
@@ -220,7 +247,7 @@ MPM_NOINLINE void mpm__plasticity_batch(mpmWorld *w, int id, int i0, int n, cons
     } else if (m->model == MPM_MODEL_SAND) {
         for (int l = 0; l < n; l++) {
             float F[4] = {f00[l], f01[l], f10[l], f11[l]};
-            mpm__plastic_sand(a, k, F);
+            mpm__plastic_sand(a, k, da, qd, i0r, F);
             f00[l] = mpm__select_bits(on[l], F[0], f00[l]); f01[l] = mpm__select_bits(on[l], F[1], f01[l]);
             f10[l] = mpm__select_bits(on[l], F[2], f10[l]); f11[l] = mpm__select_bits(on[l], F[3], f11[l]);
         }

@@ -77,8 +77,24 @@ static void stress(const mpmWorld *w, int i, double tau[4]) {
     }
 }
 
-/* The plastic return mapping of particle i after its F update. */
-static void plasticity(mpmWorld *w, int i, double F[4]) {
+/* The plastic multiplier under the mu(I) rheology (Jop, Forterre & Pouliquen
+ * 2006): the root dl in [0, dg] of dl = dg - da (-tr) I / (I0 + I), where
+ * I = gamma_dot d / sqrt(p / rho), gamma_dot = sqrt 2 dl / dt,
+ * p = -(lambda + mu) tr and the cone slope rises by da at large I. Solved by
+ * bisection (the right side falls as dl grows), not by the fast step's
+ * closed form. */
+static double rate_dl(const mpmMaterialDef *m, double mu, double lambda, double dg, double tr, double dt) {
+    double da = (lambda + mu) * m->friction_delta / (sqrt(2.0) * mu), nt = fmax(-tr, 1e-12);
+    double sp = sqrt((lambda + mu) * nt / m->density), lo = 0.0, hi = dg;
+    for (int it = 0; it < 80; it++) {
+        double dl = 0.5 * (lo + hi), I = sqrt(2.0) * dl / dt * m->grain_diameter / sp;
+        if (dl - (dg - da * nt * I / (m->friction_i0 + I)) > 0.0) hi = dl; else lo = dl;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* The plastic return mapping of particle i after its F update over dt. */
+static void plasticity(mpmWorld *w, int i, double F[4], double dt) {
     const mpmMaterialDef *m = &w->def.materials[w->p.mat[i]];
     double U[4], s[2], V[4];
     svd2(F, U, s, V);
@@ -97,8 +113,9 @@ static void plasticity(mpmWorld *w, int i, double F[4]) {
         if (a > 0.0 && a * tr - k >= 0.0) {
             e[0] = e[1] = 0.5 * k / a; /* tension: the cone's tip */
         } else if (dg > 0.0 && hn > 0.0) {
-            e[0] = 0.5 * tr + h[0] * (1.0 - dg / hn); /* shear: back onto the cone */
-            e[1] = 0.5 * tr + h[1] * (1.0 - dg / hn);
+            double dl = m->friction_delta > 0.0 ? rate_dl(m, mu, lambda, dg, tr, dt) : dg;
+            e[0] = 0.5 * tr + h[0] * (1.0 - dl / hn); /* shear: back onto the cone */
+            e[1] = 0.5 * tr + h[1] * (1.0 - dl / hn);
         } else if (s[0] >= 0.0 && s[1] >= 0.0) {
             return; /* inside the cone */
         }
@@ -193,7 +210,7 @@ int mpm__reference_step(mpmWorld *w, float dt) {
             double G[4] = {(1.0 + h * C[0]) * F[0] + h * C[1] * F[2], (1.0 + h * C[0]) * F[1] + h * C[1] * F[3],
                            h * C[2] * F[0] + (1.0 + h * C[3]) * F[2], h * C[2] * F[1] + (1.0 + h * C[3]) * F[3]};
             if (isfinite(G[0]) && isfinite(G[1]) && isfinite(G[2]) && isfinite(G[3])) {
-                plasticity(w, i, G);
+                plasticity(w, i, G, h);
                 p->f00[i] = (float)G[0], p->f01[i] = (float)G[1], p->f10[i] = (float)G[2], p->f11[i] = (float)G[3];
             }
         }

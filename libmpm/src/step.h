@@ -19,8 +19,8 @@ int mpm__reference_step(mpmWorld *w, float dt);
 /* The stress and return mapping of the kernels a world's step runs (the
  * build's or the CPU's instruction set, kernels.c), for the model tests:
  * tau of particle i; the return mapping of particles i0 .. i0+n-1 (n <= 16),
- * all of material id, for the lanes with on[l] set. */
+ * all of material id, for the lanes with on[l] set, after a substep of dt s. */
 void mpm__stress(const mpmWorld *w, int i, float tau[4]);
-void mpm__plasticity(mpmWorld *w, int id, int i0, int n, const int *on);
+void mpm__plasticity(mpmWorld *w, int id, int i0, int n, const int *on, float dt);
 
 #endif

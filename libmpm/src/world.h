@@ -45,6 +45,8 @@ typedef struct mpmMaterialCache {
                               substep is stable only while dt < dx / stable_speed */
     float dp_alpha;        /* Drucker-Prager slope (SAND) */
     float dp_k;            /* Drucker-Prager cohesion term (SAND), Pa */
+    float dp_rate_alpha;   /* mu(I): the cone slope's growth at large I (SAND; 0 = rate-independent) */
+    float dp_rate_q;       /* mu(I): sqrt 2 d sqrt(rho / (lambda + mu)), m s (SAND): I = q dl / (dt sqrt(-tr e)) */
 } mpmMaterialCache;
 
 /* Side of a grid block in cells: particles are sorted by block, the scatter

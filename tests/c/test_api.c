@@ -27,8 +27,8 @@ START_TEST(test_create_rejects_bad_defs) {
     ck_assert_int_eq(mpm_world_create(NULL, &w), MPM_ERR_NULL);
     mpmWorldDef d = mpm_world_default();
     ck_assert_int_eq(mpm_world_create(&d, NULL), MPM_ERR_NULL);
-    mpmWorldDef defs[12];
-    for (int k = 0; k < 12; k++) defs[k] = mpm_world_default();
+    mpmWorldDef defs[16];
+    for (int k = 0; k < 16; k++) defs[k] = mpm_world_default();
     defs[0].grid_width = 0;
     defs[1].grid_height = -5;
     defs[2].cell_size = 0.0f;
@@ -41,7 +41,11 @@ START_TEST(test_create_rejects_bad_defs) {
     defs[9].materials[1].friction_angle = 95.0f;
     defs[10].materials[2].poisson_ratio = 0.5f;
     defs[11].materials[5].model = (mpmModel)42;
-    for (int k = 0; k < 12; k++) {
+    defs[12].materials[1].friction_delta = -0.1f; /* mu(I): the rise must be in [0, 1) */
+    defs[13].materials[1].friction_delta = 1.0f;
+    defs[14].materials[1].grain_diameter = NAN;
+    defs[15].materials[1].friction_i0 = 0.0f; /* a rise needs I0 > 0 */
+    for (int k = 0; k < 16; k++) {
         w = (mpmWorld *)&w;
         ck_assert_msg(mpm_world_create(&defs[k], &w) == MPM_ERR_INVALID, "def %d accepted", k);
         ck_assert_ptr_null(w);

@@ -113,7 +113,7 @@ START_TEST(test_model_return_mappings) {
     /* snow: singular values clamped to [1 - theta_c, 1 + theta_s], the rest into Jp */
     mpmMaterialDef snow = mpm_material_snow();
     mpmWorld *w = one(MPM_SNOW, NULL, 1.1, 0.9, 1.0f);
-    mpm__plasticity(w, MPM_SNOW, 0, 1, &on);
+    mpm__plasticity(w, MPM_SNOW, 0, 1, &on, 1e-4f);
     double c0 = 1.0 + snow.critical_stretch, c1 = 1.0 - snow.critical_compression;
     expect_f(w, c0, c1, 2e-6, "snow clamp");
     ck_assert(fabs(w->p.j[0] - 1.1 * 0.9 / (c0 * c1)) <= 2e-6);
@@ -122,17 +122,44 @@ START_TEST(test_model_return_mappings) {
      * projects onto its axis, F -> R; isotropic tension goes to the tip, F -> R;
      * isotropic compression lies inside and stays. */
     w = one(MPM_SAND, NULL, 1.05, 1.0 / 1.05, 1.0f);
-    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on, 1e-4f);
     expect_f(w, 1.0, 1.0, 2e-6, "sand shear");
     mpm_world_destroy(w);
     w = one(MPM_SAND, NULL, 1.02, 1.01, 1.0f);
-    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on, 1e-4f);
     expect_f(w, 1.0, 1.0, 2e-6, "sand tension");
     mpm_world_destroy(w);
     w = one(MPM_SAND, NULL, 0.99, 0.98, 1.0f);
-    mpm__plasticity(w, MPM_SAND, 0, 1, &on);
+    mpm__plasticity(w, MPM_SAND, 0, 1, &on, 1e-4f);
     expect_f(w, 0.99, 0.98, 1e-7, "sand compression");
     mpm_world_destroy(w);
+    /* sand sheared under pressure, e = log(1.02, 0.97): the rate-independent
+     * return lands on the static cone |e_hat| = -alpha tr e; with the mu(I)
+     * rise (the preset) the shear this substep implies holds it outside, between
+     * the static cone and the cone of mu_s + friction_delta, the more so the
+     * shorter the substep (the faster the same strain) */
+    mpmMaterialDef ri = mpm_material_sand();
+    ri.friction_delta = 0.0f;
+    double hn_s = 0, hn[2] = {0, 0}, tr0 = 0, al = 0, al2 = 0;
+    for (int k = 0; k < 3; k++) {
+        w = one(MPM_SAND, k == 0 ? &ri : NULL, 1.02, 0.97, 1.0f);
+        mpm__plasticity(w, MPM_SAND, 0, 1, &on, k == 1 ? 1e-3f : 1e-5f);
+        const mpmMaterialCache *cc = &w->cache[MPM_SAND];
+        double F[4] = {w->p.f00[0], w->p.f01[0], w->p.f10[0], w->p.f11[0]};
+        /* F F^T's eigenvalues are sigma^2 */
+        double a = F[0] * F[0] + F[1] * F[1], b = F[0] * F[2] + F[1] * F[3], d = F[2] * F[2] + F[3] * F[3];
+        double m = 0.5 * (a + d), r = sqrt(0.25 * (a - d) * (a - d) + b * b);
+        double e0 = 0.5 * log(m + r), e1 = 0.5 * log(m - r);
+        tr0 = e0 + e1;
+        double h = 0.5 * fabs(e0 - e1) * sqrt(2.0);
+        if (k == 0) hn_s = h; else hn[k - 1] = h;
+        al = cc->dp_alpha;
+        al2 = cc->dp_alpha + cc->dp_rate_alpha;
+        mpm_world_destroy(w);
+    }
+    ck_assert_msg(fabs(hn_s + al * tr0) <= 1e-5, "rate-independent sand off its cone: %g vs %g", hn_s, -al * tr0);
+    ck_assert_msg(hn[0] > hn_s * (1 + 1e-4) && hn[1] > hn[0] && hn[1] < -al2 * tr0,
+                  "mu(I) sand: |e_hat| %g (dt 1e-3), %g (dt 1e-5) against the cones %g, %g", hn[0], hn[1], hn_s, -al2 * tr0);
 }
 END_TEST
 
