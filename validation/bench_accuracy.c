@@ -260,13 +260,14 @@ static void control_line(const char *what, const char *band, vres (*f)(vcfg), in
 /* ---- 7. granular column collapse: the aspect-ratio sweep ------------------
  * Not a wall-time sweep: every configuration runs once (the library is
  * deterministic) with THREADS threads. Rows: the sweep over a at each
- * resolution (cells across L0), the lithostatic start at COLLAPSE_RES, the
- * water control. Writes docs/accuracy/collapse.csv, collapse_profiles.csv
+ * resolution (cells across L0; 48 cells for a <= 2 only), the lithostatic
+ * start and the rate-independent sand (the preset without its mu(I) rise) at
+ * 16 cells, the water control. Writes docs/accuracy/collapse.csv, collapse_profiles.csv
  * (the deposits h/L0 over x/L0 at COLLAPSE_RES) and the section
  * docs/accuracy/collapse.md. */
 #define COLLAPSE_NA 7
 static const double COLLAPSE_A[COLLAPSE_NA] = {0.5, 1, 2, 3, 4, 6, 8};
-static const int COLLAPSE_RES = 48;
+static const int COLLAPSE_RES = 32;
 
 typedef struct crow { const char *start; int res; double a; vres r; } crow;
 
@@ -292,14 +293,31 @@ static double collapse_exponent(const crow *q, int n, int res, const char *start
     return s1 >= 2 ? (s1 * sxy - sx * sy) / (s1 * sxx - sx * sx) : NAN;
 }
 
+static const int COLLAPSE_RS[4] = {COLLAPSE_RES, 24, 16, 48};
+
+/* the outputs of the first n rows (rewritten after every row, so that a run
+ * cut short leaves the rows it finished) */
+static void collapse_write(const crow *q, int n);
+
 static void collapse_bench(void) {
     static crow q[64];
     int n = 0;
-    const int rs[4] = {16, 24, 32, COLLAPSE_RES};
+    /* the sweep's resolution first, then the coarser ones, the other starts and the control */
+    /* (48 cells: the short columns only, a <= 2, for the run time) */
     for (int k = 0; k < 4; k++)
-        for (int j = 0; j < COLLAPSE_NA; j++) q[n++] = collapse_run("rest", rs[k], COLLAPSE_A[j], V_REAL);
-    for (int j = 0; j < COLLAPSE_NA; j++) q[n++] = collapse_run("lithostatic", 32, COLLAPSE_A[j], V_ALT1);
-    q[n++] = collapse_run("water", 24, 2.0, V_CONTROL);
+        for (int j = 0; j < COLLAPSE_NA; j++) {
+            if (COLLAPSE_RS[k] == 48 && COLLAPSE_A[j] > 2) continue;
+            q[n++] = collapse_run("rest", COLLAPSE_RS[k], COLLAPSE_A[j], V_REAL);
+            collapse_write(q, n);
+        }
+    for (int j = 0; j < COLLAPSE_NA; j++) q[n++] = collapse_run("lithostatic", 16, COLLAPSE_A[j], V_ALT1), collapse_write(q, n);
+    for (int j = 0; j < COLLAPSE_NA; j++) q[n++] = collapse_run("rate-indep.", 16, COLLAPSE_A[j], V_ALT4), collapse_write(q, n);
+    q[n++] = collapse_run("water", 16, 2.0, V_CONTROL);
+    collapse_write(q, n);
+}
+
+static void collapse_write(const crow *q, int n) {
+    const int *rs = COLLAPSE_RS;
     FILE *f = fopen("docs/accuracy/collapse.csv", "w");
     if (f) {
         fprintf(f, "start,res,aspect,runout,lube,lajeunesse,band_lo,band_hi,in_band,final_height,final_height_a25,t_rest_tau,"
@@ -344,7 +362,8 @@ static void collapse_bench(void) {
     }
     fprintf(f, "\nFitted exponent of the runout over a >= 2 (least squares of ln runout on ln a), from rest:");
     for (int k = 0; k < 4; k++) fprintf(f, " %d cells %.3f;", rs[k], collapse_exponent(q, n, rs[k], "rest"));
-    fprintf(f, " lithostatic start, 32 cells: %.3f. Band [0.55, 0.85]; the laws' 2/3.\n", collapse_exponent(q, n, 32, "lithostatic"));
+    fprintf(f, " lithostatic start, 16 cells: %.3f; rate-independent sand (friction_delta 0), 16 cells: %.3f. Band [0.55, 0.85]; "
+               "the laws' 2/3.\n", collapse_exponent(q, n, 16, "lithostatic"), collapse_exponent(q, n, 16, "rate-indep."));
     fclose(f);
 }
 

@@ -188,10 +188,13 @@ def collapse_plots(d):
         pts = sorted((num(r["aspect"]), num(r["runout"])) for r in rows if r["start"] == "rest" and int(r["res"]) == rr)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=shades[k % 4], ms=5, lw=1.2,
                 label=f"libmpm sand, from rest, {rr} cells over L0")
-    lit = sorted((num(r["aspect"]), num(r["runout"])) for r in rows if r["start"] == "lithostatic")
-    if lit:
-        ax.plot([p[0] for p in lit], [p[1] for p in lit], "s:", color="#2171b5", ms=6, mfc="none", lw=1.2,
-                label=f"libmpm sand, from lithostatic stress, {rows[[r['start'] for r in rows].index('lithostatic')]['res']} cells")
+    for start, style, colour, what in (("lithostatic", "s:", "#2171b5", "libmpm sand, from lithostatic stress"),
+                                       ("rate-indep.", "^--", "#6a51a3", "rate-independent sand (friction_delta 0)")):
+        sel = [r for r in rows if r["start"] == start]
+        pts = sorted((num(r["aspect"]), num(r["runout"])) for r in sel)
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color=colour, ms=6, mfc="none", lw=1.2,
+                    label=f"{what}, {sel[0]['res']} cells over L0")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("aspect ratio a = H0 / L0")

@@ -736,11 +736,14 @@ vres p6_disks(vcfg c) {
  * below 1e-5 M g H0, at most 12 tau.
  * Front: particles are binned in columns one cell (dx) wide from the wall;
  * the layer thickness of a column is the area of its particles (V0 J each)
- * over the column width; walking out from the wall, the front Lf is the
- * largest particle x in the last column of the unbroken run of columns at
- * least max(dx/2, 0.02 L0) thick (one particle in a column is dx/4 thick, so
- * a column needs at least two), so spray, single grains and detached clumps
- * never count.
+ * over the column width, smoothed as the mean over the column and its two
+ * neighbours; walking out from the wall, the front Lf is the largest
+ * particle x in the last column of the unbroken run of columns whose
+ * smoothed thickness is at least max(dx/2, 0.02 L0). One particle is dx/12
+ * thick in the smoothed measure, so a column needs about six particles
+ * around it: spray, single grains and detached clumps never count, while a
+ * deposit's thin toe, one or two particles thick, is not cut at the first
+ * column that happens to hold one particle.
  * value = (Lf - L0)/L0; exact = Lube's law; aux[0] = the final height at the
  * wall H_f/L0 (the mean thickness of the first cell); aux[1] = the time to
  * rest / tau; aux[2] = the front of every particle (spray included) (x - L0)/L0;
@@ -873,8 +876,9 @@ vres p7_collapse(vcfg c) {
     }
     double front = 0;
     for (int b = 0; b < nb; b++) {
-        if (area[b] / bw < thr) break;
-        front = xmax[b];
+        double sm = (area[b] + (b > 0 ? area[b - 1] : area[b]) + (b + 1 < nb ? area[b + 1] : 0.0)) / (3.0 * bw);
+        if (sm < thr) break;
+        if (xmax[b] > front) front = xmax[b];
     }
     r.nseries = 128;
     for (int k = 0; k < 128; k++) {
