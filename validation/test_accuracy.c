@@ -90,7 +90,7 @@ int main(void) {
     check("5 control: frictionless floor", s, r, b5, "within 3 deg", 0);
 
     /* 7: the column collapse at a short and a tall column, L0 of COLLAPSE_TEST_RES cells */
-    static const double ca[2] = {1.0, 6.0};
+    static const double ca[2] = {1.0, 8.0};
     for (int k = 0; k < 2; k++) {
         vcfg c = val_cfg(COLLAPSE_TEST_RES, 0.5f, 4, th, V_REAL);
         c.aspect = ca[k];
