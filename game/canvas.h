@@ -12,19 +12,24 @@ typedef struct Canvas {
 
 #define RGB(r, g, b) (0xFF000000u | ((uint32_t)(r) << 16) | ((uint32_t)(g) << 8) | (uint32_t)(b))
 
+/* a*(256-t)/256 + b*t/256 per channel, rounded down, alpha opaque. Red and
+ * blue share one multiply: each of their products is under 2^16, so they
+ * cannot carry into each other. */
 static inline uint32_t color_mix(uint32_t a, uint32_t b, int t /* 0..256 */)
 {
-    uint32_t ra = (a >> 16) & 255, ga = (a >> 8) & 255, ba = a & 255;
-    uint32_t rb = (b >> 16) & 255, gb = (b >> 8) & 255, bb = b & 255;
-    uint32_t r = (ra * (uint32_t)(256 - t) + rb * (uint32_t)t) >> 8;
-    uint32_t g = (ga * (uint32_t)(256 - t) + gb * (uint32_t)t) >> 8;
-    uint32_t bl = (ba * (uint32_t)(256 - t) + bb * (uint32_t)t) >> 8;
-    return 0xFF000000u | (r << 16) | (g << 8) | bl;
+    uint32_t u = (uint32_t)(256 - t), v = (uint32_t)t;
+    uint32_t rb = ((a & 0xFF00FFu) * u + (b & 0xFF00FFu) * v) >> 8 & 0xFF00FFu;
+    uint32_t g = ((a & 0xFF00u) * u + (b & 0xFF00u) * v) >> 8 & 0xFF00u;
+    return 0xFF000000u | rb | g;
 }
 
 /* Multiply the colour by s/256 (s may exceed 256 to brighten; clamped). */
 static inline uint32_t color_scale(uint32_t a, int s)
 {
+    if (s <= 256) { /* nothing to clamp: red and blue in one multiply, as in color_mix */
+        uint32_t u = (uint32_t)s;
+        return 0xFF000000u | ((a & 0xFF00FFu) * u >> 8 & 0xFF00FFu) | ((a & 0xFF00u) * u >> 8 & 0xFF00u);
+    }
     int r = (int)(((a >> 16) & 255) * (uint32_t)s) >> 8;
     int g = (int)(((a >> 8) & 255) * (uint32_t)s) >> 8;
     int b = (int)((a & 255) * (uint32_t)s) >> 8;

@@ -109,6 +109,7 @@ int render_init(Renderer *r)
     r->c.h = WIN_H;
     r->c.px = calloc((size_t)WIN_W * WIN_H, 4);
     r->terrain = calloc(fp, 4);
+    r->deep = calloc(fp, 4);
     r->open = calloc(fp, 1);
     r->tex_rock = malloc(fp * 4);
     r->tex_dirt = malloc(fp * 4);
@@ -118,9 +119,10 @@ int render_init(Renderer *r)
     r->fw = calloc(cells, sizeof(float));
     r->fp = calloc(cells, sizeof(float));
     r->fs = calloc(cells, sizeof(float));
-    r->near = calloc(cells, 1);
-    if (!r->c.px || !r->terrain || !r->open || !r->tex_rock || !r->tex_dirt || !r->tex_bg || !r->tex_sand ||
-        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->near) {
+    r->cls = calloc(cells, 1);
+    r->ftmp = calloc(6 * cells, sizeof(float));
+    if (!r->c.px || !r->terrain || !r->deep || !r->open || !r->tex_rock || !r->tex_dirt || !r->tex_bg || !r->tex_sand ||
+        !r->tex_pipe || !r->fw || !r->fp || !r->fs || !r->cls || !r->ftmp) {
         render_free(r);
         return -1;
     }
@@ -132,6 +134,7 @@ void render_free(Renderer *r)
 {
     free(r->c.px);
     free(r->terrain);
+    free(r->deep);
     free(r->open);
     free(r->tex_rock);
     free(r->tex_dirt);
@@ -141,7 +144,8 @@ void render_free(Renderer *r)
     free(r->fw);
     free(r->fp);
     free(r->fs);
-    free(r->near);
+    free(r->cls);
+    free(r->ftmp);
     for (int i = 0; i < MENU_MAX; i++)
         free(r->thumbs[i]);
     memset(r, 0, sizeof *r);
@@ -153,6 +157,23 @@ void render_reset(Renderer *r)
     r->terrain_for = NULL;
     r->terrain_version = 0;
 }
+
+/* The thresholds of the smoothed fields (1 = rest density) over which sand
+ * and the fluids are drawn. */
+#define FLUID_THR 0.42f
+#define SAND_THR 0.5f
+/* The fluids' colours. A pixel of deep, unpoisoned water (t = 256 below) is
+ * the terrain mixed with W_DEEP, which the terrain layer caches as r->deep. */
+#define W_LIGHT RGB(96, 186, 255)
+#define W_DEEP RGB(24, 92, 208)
+#define W_RIM RGB(200, 236, 255)
+#define P_LIGHT RGB(206, 112, 232)
+#define P_DEEP RGB(110, 30, 150)
+#define P_RIM RGB(244, 196, 255)
+#define FLUID_ALPHA 226
+/* Margin of the cell-segment bounds below: far above the rounding of an
+ * interpolation, far below anything visible. */
+#define FIELD_EPS 1e-4f
 
 /* ---- terrain ------------------------------------------------------------------- */
 
@@ -227,6 +248,7 @@ static void terrain_region(Renderer *r, const Level *L, const uint8_t *solid, in
                     base = m == 1 ? RGB(38, 38, 48) : m == 2 ? RGB(58, 34, 18) : m == 3 ? RGB(30, 56, 48)
                                                                                 : RGB(60, 50, 20);
                 r->terrain[i] = base;
+                r->deep[i] = base;
                 r->open[i] = 0;
             } else {
                 /* background, darkened next to terrain (ambient occlusion) */
@@ -239,6 +261,7 @@ static void terrain_region(Renderer *r, const Level *L, const uint8_t *solid, in
                     bg = strand ? RGB(70, 170, 80) : color_mix(bg, RGB(30, 90, 40), 110);
                 }
                 r->terrain[i] = bg;
+                r->deep[i] = color_mix(bg, W_DEEP, FLUID_ALPHA);
                 r->open[i] = 1;
             }
         }
@@ -320,79 +343,187 @@ static void make_axes(void)
     axes_ready = 1;
 }
 
-#define FLUID_THR 0.42f
-#define SAND_THR 0.5f
 
-static void draw_fluids(Renderer *r, Play *p)
+/* What the pixels of a cell show, as far as the bounds of the smoothed fields
+ * over the cell and its eight neighbours (the nodes its pixels interpolate)
+ * tell: */
+enum {
+    CELL_TERRAIN = 0, /* nothing over a threshold: the terrain */
+    CELL_DEEP,        /* deep water without poison: the cached r->deep */
+    CELL_WATER,       /* water without poison, no rim: a shade per pixel */
+    CELL_SAND,        /* sand everywhere: the grain texture, shaded per pixel */
+    CELL_MIXED        /* an edge: each pixel decides (field_pixel) */
+};
+
+static inline float min3(float a, float b, float c)
 {
-    size_t cells = (size_t)SIM_W * SIM_H;
-    float *tmp = malloc(cells * sizeof(float));
-    if (!tmp)
-        return;
+    float l = a < b ? a : b;
+    return c < l ? c : l;
+}
+
+static inline float max3(float a, float b, float c)
+{
+    float h = a > b ? a : b;
+    return c > h ? c : h;
+}
+
+/* The least and greatest of each value and its neighbours across (x - 1 ..
+ * x + 1 within the row). */
+static void row_bounds(const float *src, float *mn, float *mx)
+{
+    for (int y = 0; y < SIM_H; y++) {
+        const float *s = src + (size_t)y * SIM_W;
+        float *lo = mn + (size_t)y * SIM_W, *hi = mx + (size_t)y * SIM_W;
+        for (int x = 0; x < SIM_W; x++) {
+            float a = s[x > 0 ? x - 1 : 0], b = s[x], c = s[x < SIM_W - 1 ? x + 1 : SIM_W - 1];
+            lo[x] = min3(a, b, c);
+            hi[x] = max3(a, b, c);
+        }
+    }
+}
+
+/* The smoothed fields, and each cell's CELL_* class (r->cls) from their
+ * bounds over the cell's 3x3 cells. */
+static void fluid_fields(Renderer *r, const Play *p)
+{
+    const size_t N = (size_t)SIM_W * SIM_H;
+    float *b = r->ftmp; /* 6 N: the row bounds of sand, water, poison, then scratch */
+    blur(p->mass_water, r->fw, b);
+    blur(p->mass_poison, r->fp, b);
+    blur(p->mass_sand, r->fs, b);
+    row_bounds(r->fs, b, b + N);
+    row_bounds(r->fw, b + 2 * N, b + 3 * N);
+    row_bounds(r->fp, b + 4 * N, b + 5 * N);
+    for (int y = 0; y < SIM_H; y++) {
+        size_t d = (size_t)(y > 0 ? y - 1 : 0) * SIM_W, m = (size_t)y * SIM_W,
+               u = (size_t)(y < SIM_H - 1 ? y + 1 : SIM_H - 1) * SIM_W;
+        for (int x = 0; x < SIM_W; x++) {
+            size_t i = d + x, j = m + x, k = u + x;
+            float smin = min3(b[i], b[j], b[k]), smax = max3(b[N + i], b[N + j], b[N + k]);
+            float wmin = min3(b[2 * N + i], b[2 * N + j], b[2 * N + k]);
+            float wmax = max3(b[3 * N + i], b[3 * N + j], b[3 * N + k]);
+            float pmin = min3(b[4 * N + i], b[4 * N + j], b[4 * N + k]);
+            float pmax = max3(b[5 * N + i], b[5 * N + j], b[5 * N + k]);
+            float fmin = wmin + pmin - FIELD_EPS, fmax = wmax + pmax + FIELD_EPS;
+            int no_sand = smax < SAND_THR - FIELD_EPS;
+            int clean = pmax + FIELD_EPS < 0.02f * fmin; /* every pixel takes the pure water colour */
+            uint8_t c = CELL_MIXED;
+            if (no_sand && fmax <= FLUID_THR)
+                c = CELL_TERRAIN;
+            else if (no_sand && clean && fmin > FLUID_THR + 0.6f)
+                c = CELL_DEEP;
+            else if (no_sand && clean && fmin > FLUID_THR + 0.06f)
+                c = CELL_WATER;
+            else if (smin > SAND_THR + FIELD_EPS)
+                c = CELL_SAND;
+            r->cls[m + x] = c;
+        }
+    }
+}
+
+/* One pixel of the playfield where something may be drawn: sand over its
+ * threshold, else water and poison over theirs, else the terrain. fs, fw, fpz
+ * are the interpolated fields; terrain the pixel's terrain colour. */
+static uint32_t field_pixel(float fs, float fw, float fpz, uint32_t terrain, uint32_t sand, const uint32_t *wlut,
+                            const uint32_t *plut)
+{
+    if (fs > SAND_THR) {
+        float t = (fs - SAND_THR) * 1.5f;
+        return color_scale(sand, 200 + (int)(40 * (t > 1 ? 1 : t)));
+    }
+    float f = fw + fpz;
+    if (f <= FLUID_THR)
+        return terrain;
+    uint32_t c;
+    if (f < FLUID_THR + 0.06f) {
+        c = fpz < 0.02f * f ? W_RIM : fpz > 0.98f * f ? P_RIM : color_mix(W_RIM, P_RIM, (int)(256 * fpz / f));
+    } else {
+        int t = (int)((f - FLUID_THR) * (256 / 0.6f));
+        if (t > 256)
+            t = 256;
+        c = fpz < 0.02f * f ? wlut[t] : color_mix(wlut[t], plut[t], (int)(256 * fpz / f));
+    }
+    return color_mix(terrain, c, FLUID_ALPHA);
+}
+
+/* The playfield: the cached terrain, with sand and fluids over it where the
+ * fields reach their thresholds. The fields are sampled bilinearly at pixel
+ * centres: each pixel row first interpolates the two field rows it lies
+ * between (one value per cell column), then each pixel interpolates along
+ * that row. A cell's class (fluid_fields) picks the cheapest way to its
+ * pixels: runs of terrain and deep water are copied from the cached layers,
+ * clean water and sand compute only their shade, and only the edges go
+ * pixel by pixel through field_pixel. Every way gives field_pixel's colour. */
+static void draw_field(Renderer *r)
+{
     if (!axes_ready)
         make_axes();
-    blur(p->mass_water, r->fw, tmp);
-    blur(p->mass_poison, r->fp, tmp);
-    blur(p->mass_sand, r->fs, tmp);
-    free(tmp);
-    for (int y = 0; y < SIM_H; y++)
-        for (int x = 0; x < SIM_W; x++) {
-            float m = 0;
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dx = -1; dx <= 1; dx++) {
-                    int xx = x + dx, yy = y + dy;
-                    if (xx < 0 || yy < 0 || xx >= SIM_W || yy >= SIM_H)
-                        continue;
-                    size_t k = (size_t)yy * SIM_W + xx;
-                    float v = r->fw[k] + r->fp[k] + r->fs[k];
-                    if (v > m)
-                        m = v;
-                }
-            r->near[(size_t)y * SIM_W + x] = m > 0.2f;
-        }
-    const uint32_t w_light = RGB(96, 186, 255), w_deep = RGB(24, 92, 208), w_rim = RGB(200, 236, 255);
-    const uint32_t p_light = RGB(206, 112, 232), p_deep = RGB(110, 30, 150), p_rim = RGB(244, 196, 255);
+    uint32_t wlut[257], plut[257];
+    for (int t = 0; t <= 256; t++) {
+        wlut[t] = color_mix(W_LIGHT, W_DEEP, t);
+        plut[t] = color_mix(P_LIGHT, P_DEEP, t);
+    }
     uint32_t *frame = r->c.px + (size_t)HUD_H * WIN_W;
     const float *FW = r->fw, *FP = r->fp, *FS = r->fs;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 9)
     for (int py = 0; py < FIELD_H; py++) {
         int gy = SIM_H - 1 - py / PX_PER_CELL;
-        const uint8_t *nrow = r->near + (size_t)gy * SIM_W;
+        const uint8_t *crow = r->cls + (size_t)gy * SIM_W;
         const uint8_t *orow = r->open + (size_t)py * FIELD_W;
+        const uint32_t *trow = r->terrain + (size_t)py * FIELD_W;
+        const uint32_t *drow = r->deep + (size_t)py * FIELD_W;
+        const uint32_t *srow = r->tex_sand + (size_t)py * FIELD_W;
         uint32_t *frow = frame + (size_t)py * FIELD_W;
-        size_t rowbase = (size_t)ax_y.i0[py] * SIM_W;
-        float fy = ax_y.f[py];
-        for (int px = 0; px < FIELD_W; px++) {
-            if (!orow[px] || !nrow[px / PX_PER_CELL])
-                continue;
-            size_t k = rowbase + (size_t)ax_x.i0[px];
-            float fx = ax_x.f[px];
-            float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-            float fs = w00 * FS[k] + w10 * FS[k + 1] + w01 * FS[k + SIM_W] + w11 * FS[k + SIM_W + 1];
-            if (fs > SAND_THR) {
-                float t = (fs - SAND_THR) * 1.5f;
-                frow[px] = color_scale(r->tex_sand[(size_t)py * FIELD_W + px], 200 + (int)(40 * (t > 1 ? 1 : t)));
+        size_t base = (size_t)ax_y.i0[py] * SIM_W;
+        float fy = ax_y.f[py], gy0 = 1 - fy;
+        float rs[SIM_W], rw[SIM_W], rp[SIM_W];
+        const float *s0 = FS + base, *s1 = s0 + SIM_W, *w0 = FW + base, *w1 = w0 + SIM_W;
+        const float *p0 = FP + base, *p1 = p0 + SIM_W;
+        for (int x = 0; x < SIM_W; x++) {
+            rs[x] = gy0 * s0[x] + fy * s1[x];
+            rw[x] = gy0 * w0[x] + fy * w1[x];
+            rp[x] = gy0 * p0[x] + fy * p1[x];
+        }
+        for (int gx = 0; gx < SIM_W;) {
+            int c = crow[gx], x0 = gx * PX_PER_CELL, x1 = x0 + PX_PER_CELL;
+            if (c == CELL_TERRAIN || c == CELL_DEEP) {
+                int e = gx + 1;
+                while (e < SIM_W && crow[e] == c)
+                    e++;
+                memcpy(frow + x0, (c == CELL_DEEP ? drow : trow) + x0, (size_t)(e - gx) * PX_PER_CELL * 4);
+                gx = e;
                 continue;
             }
-            float fw = w00 * FW[k] + w10 * FW[k + 1] + w01 * FW[k + SIM_W] + w11 * FW[k + SIM_W + 1];
-            float fpz = w00 * FP[k] + w10 * FP[k + 1] + w01 * FP[k + SIM_W] + w11 * FP[k + SIM_W + 1];
-            float f = fw + fpz;
-            if (f <= FLUID_THR)
-                continue;
-            uint32_t c;
-            if (f < FLUID_THR + 0.06f) {
-                c = fpz < 0.02f * f ? w_rim : fpz > 0.98f * f ? p_rim : color_mix(w_rim, p_rim, (int)(256 * fpz / f));
+            if (c == CELL_WATER) {
+                for (int px = x0; px < x1; px++) {
+                    int i = ax_x.i0[px];
+                    float fx = ax_x.f[px], gx0 = 1 - fx;
+                    float f = (gx0 * rw[i] + fx * rw[i + 1]) + (gx0 * rp[i] + fx * rp[i + 1]);
+                    int t = (int)((f - FLUID_THR) * (256 / 0.6f));
+                    t = t > 256 ? 256 : t;
+                    frow[px] = orow[px] ? color_mix(trow[px], wlut[t], FLUID_ALPHA) : trow[px];
+                }
+            } else if (c == CELL_SAND) {
+                for (int px = x0; px < x1; px++) {
+                    int i = ax_x.i0[px];
+                    float fx = ax_x.f[px];
+                    float t = ((1 - fx) * rs[i] + fx * rs[i + 1] - SAND_THR) * 1.5f;
+                    uint32_t s = color_scale(srow[px], 200 + (int)(40 * (t > 1 ? 1 : t)));
+                    frow[px] = orow[px] ? s : trow[px];
+                }
             } else {
-                int t = (int)((f - FLUID_THR) * (256 / 0.6f));
-                if (t > 256)
-                    t = 256;
-                uint32_t wc = color_mix(w_light, w_deep, t);
-                if (fpz < 0.02f * f)
-                    c = wc;
-                else
-                    c = color_mix(wc, color_mix(p_light, p_deep, t), (int)(256 * fpz / f));
+                for (int px = x0; px < x1; px++) {
+                    if (!orow[px]) {
+                        frow[px] = trow[px];
+                        continue;
+                    }
+                    int i = ax_x.i0[px];
+                    float fx = ax_x.f[px], gx0 = 1 - fx;
+                    frow[px] = field_pixel(gx0 * rs[i] + fx * rs[i + 1], gx0 * rw[i] + fx * rw[i + 1],
+                                           gx0 * rp[i] + fx * rp[i + 1], trow[px], srow[px], wlut, plut);
+                }
             }
-            frow[px] = color_mix(frow[px], c, 226);
+            gx++;
         }
     }
 }
@@ -1030,9 +1161,9 @@ void render_game(Renderer *r, Play *p, const HudInfo *h)
 {
     r->anim++;
     update_terrain(r, p);
-    memcpy(r->c.px + (size_t)HUD_H * WIN_W, r->terrain, (size_t)FIELD_W * FIELD_H * 4);
     play_fetch_particles(p);
-    draw_fluids(r, p);
+    fluid_fields(r, p);
+    draw_field(r);
     draw_sand_grains(r, p);
     draw_inlet(r, p);
     draw_spouts(r, p);

@@ -46,10 +46,12 @@ typedef struct HudInfo {
 typedef struct Renderer {
     Canvas c;                      /* the frame, WIN_W x WIN_H */
     uint32_t *terrain;             /* FIELD_W x FIELD_H cached background + terrain */
+    uint32_t *deep;                /* the terrain under deep water (draw_field) */
     uint8_t *open;                 /* FIELD_W x FIELD_H: 1 where fluids and sand may be drawn */
     uint32_t *tex_rock, *tex_dirt, *tex_bg, *tex_sand, *tex_pipe;
     float *fw, *fp, *fs;           /* smoothed fluid / sand fields */
-    uint8_t *near;                 /* SIM_W x SIM_H: something to draw near this cell */
+    float *ftmp;                   /* 6 SIM_W x SIM_H: scratch of the fields (fluid_fields) */
+    uint8_t *cls;                  /* SIM_W x SIM_H: what a cell's pixels show (draw_field) */
     unsigned terrain_version;
     const Play *terrain_for;
     int anim;                      /* frame counter for small animations */

@@ -18,6 +18,7 @@
 #include "progress.h"
 #include "script.h"
 #include "sfx.h"
+#include "canvas.h"
 
 static int failures = 0, checks = 0;
 
@@ -801,6 +802,40 @@ static void test_sounds(void)
     sfx_bank_free(&b);
 }
 
+/* ---- colour arithmetic (canvas.h) ------------------------------------------------------ */
+
+/* color_mix and color_scale work on two channels per multiply; they must give
+ * what the same arithmetic gives one channel at a time. */
+static void test_colors(void)
+{
+    uint32_t rng = 12345u;
+    int bad_mix = 0, bad_scale = 0;
+    for (int n = 0; n < 200000; n++) {
+        rng = rng * 1664525u + 1013904223u;
+        uint32_t a = rng;
+        rng = rng * 1664525u + 1013904223u;
+        uint32_t b = rng;
+        rng = rng * 1664525u + 1013904223u;
+        int t = (int)(rng >> 8) % 257, s = (int)(rng >> 20) % 400;
+        if (n < 4) /* the extremes */
+            a = n & 1 ? 0xFFFFFFFFu : 0, b = n & 2 ? 0xFFFFFFFFu : 0, t = n & 1 ? 256 : 0, s = n & 2 ? 256 : 399;
+        uint32_t want = 0xFF000000u;
+        for (int sh = 0; sh <= 16; sh += 8)
+            want |= ((((a >> sh) & 255) * (uint32_t)(256 - t) + ((b >> sh) & 255) * (uint32_t)t) >> 8) << sh;
+        bad_mix += color_mix(a, b, t) != want;
+        want = 0xFF000000u;
+        for (int sh = 0; sh <= 16; sh += 8) {
+            uint32_t c = ((a >> sh) & 255) * (uint32_t)s >> 8;
+            want |= (c > 255 ? 255 : c) << sh;
+        }
+        bad_scale += color_scale(a, s) != want;
+    }
+    CHECK(bad_mix == 0, "color_mix differs from the per-channel mix for %d of 200000 inputs", bad_mix);
+    CHECK(bad_scale == 0, "color_scale differs from the per-channel scale for %d of 200000 inputs", bad_scale);
+    CHECK(color_mix(RGB(10, 20, 30), RGB(210, 220, 230), 128) == RGB(110, 120, 130), "a half-way mix");
+    CHECK(color_scale(RGB(200, 100, 50), 384) == RGB(255, 150, 75), "brightening clamps at 255");
+}
+
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -817,6 +852,7 @@ int main(int argc, char **argv)
     test_recorder(tmpdir);
     test_progress(tmpdir);
     test_sounds();
+    test_colors();
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];
