@@ -7,7 +7,7 @@
 #                     its .naive replay if it has one (must not get 3 ducks)
 #   make screenshots  write docs/screenshots/*.png
 
-GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/sfx.c
+GAME_CORE_SRC := game/level.c game/script.c game/progress.c game/sfx.c game/tick.c
 GAME_SRC      := $(GAME_CORE_SRC) game/image.c game/audio.c game/play.c game/render.c game/canvas.c game/font.c game/main.c
 GAME_HDR      := $(wildcard game/*.h)
 GAME_CFLAGS   := $(WARN) -O2 -fopenmp -I$(INCLUDE)

@@ -21,9 +21,12 @@
 #include "progress.h"
 #include "render.h"
 #include "script.h"
+#include "tick.h"
 
 #define MAX_LEVELS MENU_MAX
 #define PATH_MAX_LEN 1024
+#define TICK_MS (1000.0 / 60.0) /* one simulation tick of real time: FRAME_DT */
+#define MAX_TICKS 4             /* the most ticks run between two drawn frames */
 
 typedef struct Options {
     const char *levels_dir;
@@ -74,6 +77,9 @@ typedef struct App {
     /* statistics */
     double sum_step, sum_logic, sum_draw, sum_present;
     long stat_frames, sum_substeps;
+    long stat_steps;        /* simulation steps in the sums (each one tick) */
+    long stat_ticks, stat_dropped; /* window: ticks simulated and dropped since the last report */
+    float sim_speed;        /* window: simulated time per real time, last half second */
     int max_particles;
 } App;
 
@@ -329,6 +335,7 @@ static void fill_hud(const App *app, HudInfo *h, float fps)
     h->level_number = app->cur < 0 ? 0 : app->cur + 1;
     h->level_count = app->nlevels;
     h->fps = fps;
+    h->sim_speed = app->sim_speed;
     h->paused = app->paused;
     h->cursor = app->mouse_in;
     h->cursor_x = app->mx;
@@ -445,18 +452,92 @@ static void print_stats(App *app, double wall_ms, const char *prefix)
 {
     if (app->stat_frames == 0)
         return;
-    double f = (double)app->stat_frames;
-    double sim = (app->sum_step + app->sum_logic) / f, draw = app->sum_draw / f;
+    /* simulation figures per tick, drawing per drawn frame (headless with
+     * --stats: every tick is drawn) */
+    double f = (double)app->stat_frames, n = app->stat_steps > 0 ? (double)app->stat_steps : 1;
+    double sim = (app->sum_step + app->sum_logic) / n, draw = app->sum_draw / f;
     printf("%sframes %ld, particles %d, substeps %.1f/frame | simulation %.2f ms (libmpm step %.2f + game %.2f) | "
            "drawing %.2f ms | present %.2f ms",
-           prefix, app->stat_frames, app->max_particles, app->sum_substeps / f, sim, app->sum_step / f,
-           app->sum_logic / f, draw, app->sum_present / f);
+           prefix, app->stat_frames, app->max_particles, app->sum_substeps / n, sim, app->sum_step / n,
+           app->sum_logic / n, draw, app->sum_present / f);
     if (wall_ms > 0)
         printf(" | %.1f fps", 1000.0 * f / wall_ms);
     if (app->have_play)
         printf(" | J %.3f..%.3f", app->play.stats.min_j, app->play.stats.max_j);
     printf("\n");
+    if (app->opt.headless) {
+        /* not paced: whether the simulation alone could keep real time */
+        printf("%ssimulation %.2f ms per 1/60 s tick: %s\n", prefix, sim,
+               sim <= TICK_MS ? "keeps up with 60 Hz" : "CANNOT keep up with 60 Hz (slow motion in a window)");
+    } else if (app->stat_ticks + app->stat_dropped > 0) {
+        long due = app->stat_ticks + app->stat_dropped;
+        printf("%sticks %ld, drawn frames %ld", prefix, app->stat_ticks, app->stat_frames);
+        if (app->stat_dropped > 0)
+            printf(" | BEHIND: %ld ticks dropped, the simulation ran at %.0f%% of real time\n", app->stat_dropped,
+                   100.0 * app->stat_ticks / due);
+        else
+            printf(" | keeps up with 60 Hz\n");
+    }
     fflush(stdout);
+}
+
+/* The window's (or, headless with --stats, the dummy video driver's)
+ * renderer and the streaming texture each frame is uploaded to. */
+typedef struct Screen {
+    SDL_Window *win;
+    SDL_Renderer *ren;
+    SDL_Texture *tex;
+} Screen;
+
+/* Upload the frame to the texture and show it: the upload counts as drawing,
+ * the present (which may wait for vsync) as present. */
+static void present_frame(App *app, Screen *scr)
+{
+    double u0 = now_ms();
+    SDL_UpdateTexture(scr->tex, NULL, app->rend.c.px, WIN_W * 4);
+    SDL_RenderClear(scr->ren);
+    SDL_RenderCopy(scr->ren, scr->tex, NULL, NULL);
+    double u1 = now_ms();
+    app->sum_draw += u1 - u0;
+    SDL_RenderPresent(scr->ren);
+    app->sum_present += now_ms() - u1;
+}
+
+/* The window, its renderer and texture; SDL's video is initialised. vsync:
+ * a renderer that waits for the display. Returns 0, or -1 with a message on
+ * stderr (and everything closed again). */
+static int open_screen(Screen *scr, int vsync, Uint32 flags)
+{
+    memset(scr, 0, sizeof *scr);
+    scr->win = SDL_CreateWindow("TaiCro", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, WIN_W, WIN_H, flags);
+    if (!scr->win) {
+        fprintf(stderr, "taicro: cannot open a window: %s\n", SDL_GetError());
+        return -1;
+    }
+    scr->ren = vsync ? SDL_CreateRenderer(scr->win, -1, SDL_RENDERER_PRESENTVSYNC) : NULL;
+    if (!scr->ren)
+        scr->ren = SDL_CreateRenderer(scr->win, -1, SDL_RENDERER_SOFTWARE);
+    if (!scr->ren) {
+        fprintf(stderr, "taicro: cannot create a renderer: %s\n", SDL_GetError());
+        SDL_DestroyWindow(scr->win);
+        return -1;
+    }
+    SDL_RenderSetLogicalSize(scr->ren, WIN_W, WIN_H);
+    scr->tex = SDL_CreateTexture(scr->ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, WIN_W, WIN_H);
+    if (!scr->tex) {
+        fprintf(stderr, "taicro: cannot create a texture: %s\n", SDL_GetError());
+        SDL_DestroyRenderer(scr->ren);
+        SDL_DestroyWindow(scr->win);
+        return -1;
+    }
+    return 0;
+}
+
+static void close_screen(Screen *scr)
+{
+    SDL_DestroyTexture(scr->tex);
+    SDL_DestroyRenderer(scr->ren);
+    SDL_DestroyWindow(scr->win);
 }
 
 static int save_shot(App *app, const char *path)
@@ -470,7 +551,14 @@ static int save_shot(App *app, const char *path)
     return 0;
 }
 
-/* Headless: no window, no SDL; fixed 1/60 s frames. Exit status 0 if won. */
+static int open_screen(Screen *scr, int vsync, Uint32 flags);
+static void close_screen(Screen *scr);
+static void present_frame(App *app, Screen *scr);
+
+/* Headless: no window; fixed 1/60 s frames, as fast as they go. Exit status 0
+ * if won. With --stats every frame is drawn and goes through SDL as it would
+ * to a window, with SDL's dummy video driver (its software renderer), so the
+ * drawing figure counts the texture upload too; without, SDL is not used. */
 static int run_headless(App *app)
 {
     const Options *o = &app->opt;
@@ -496,6 +584,15 @@ static int run_headless(App *app)
     int end_frame = -1, quiet_since = 0, last_collected = -1;
     const char *why = "frame limit";
     int draw_each = o->stats;
+    Screen scr;
+    if (draw_each) {
+        SDL_SetHint(SDL_HINT_VIDEODRIVER, "dummy");
+        if (SDL_Init(SDL_INIT_VIDEO) != 0 || open_screen(&scr, 0, SDL_WINDOW_HIDDEN) != 0) {
+            fprintf(stderr, "taicro: --stats: SDL's dummy video driver: %s\n", SDL_GetError());
+            script_free(&script);
+            return 2;
+        }
+    }
     double t0 = now_ms(), c0 = cpu_ms();
     while (p->frame < max_frames) {
         if (o->replay) {
@@ -512,6 +609,7 @@ static int run_headless(App *app)
             return 2;
         }
         app->stat_frames++;
+        app->stat_steps++;
         app->sum_step += p->step_ms;
         app->sum_logic += p->logic_ms;
         app->sum_substeps += p->substeps;
@@ -523,6 +621,7 @@ static int run_headless(App *app)
             double d0 = now_ms();
             render_game(&app->rend, p, &h);
             app->sum_draw += now_ms() - d0;
+            present_frame(app, &scr);
         }
         if (p->state != PLAY_RUNNING) {
             if (end_frame < 0) {
@@ -553,6 +652,10 @@ static int run_headless(App *app)
         }
     }
     double wall = now_ms() - t0, cpu = cpu_ms() - c0;
+    if (draw_each) {
+        close_screen(&scr);
+        SDL_Quit();
+    }
     int ducks = play_ducks(p);
     char label[32];
     const char *b = strrchr(o->level, '/');
@@ -823,23 +926,11 @@ static int run_window(App *app)
         SDL_Quit();
         return 2;
     }
-    SDL_Window *win = SDL_CreateWindow("TaiCro", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, WIN_W, WIN_H,
-                                       SDL_WINDOW_RESIZABLE);
-    if (!win) {
-        fprintf(stderr, "taicro: cannot open a window: %s\n", SDL_GetError());
+    Screen scr;
+    if (open_screen(&scr, 1, SDL_WINDOW_RESIZABLE) != 0) {
         SDL_Quit();
         return 2;
     }
-    SDL_Renderer *ren = SDL_CreateRenderer(win, -1, SDL_RENDERER_PRESENTVSYNC);
-    if (!ren)
-        ren = SDL_CreateRenderer(win, -1, SDL_RENDERER_SOFTWARE);
-    if (!ren) {
-        fprintf(stderr, "taicro: cannot create a renderer: %s\n", SDL_GetError());
-        SDL_DestroyWindow(win);
-        SDL_Quit();
-        return 2;
-    }
-    SDL_RenderSetLogicalSize(ren, WIN_W, WIN_H);
     if (o->no_audio)
         snprintf(app->audio.status, sizeof app->audio.status, "audio: off (--no-audio)");
     else
@@ -848,14 +939,6 @@ static int run_window(App *app)
     if (!o->quiet) {
         printf("%s\n", app->audio.status);
         fflush(stdout);
-    }
-    SDL_Texture *tex = SDL_CreateTexture(ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, WIN_W, WIN_H);
-    if (!tex) {
-        fprintf(stderr, "taicro: cannot create a texture: %s\n", SDL_GetError());
-        SDL_DestroyRenderer(ren);
-        SDL_DestroyWindow(win);
-        SDL_Quit();
-        return 2;
     }
     Script script = {0};
     int replaying = 0;
@@ -880,12 +963,28 @@ static int run_window(App *app)
     int quit = 0;
     long frames = 0;
     double t_start = now_ms(), t_report = t_start, fps = 60;
-    long fps_frames = 0;
+    long fps_frames = 0, fps_ticks = 0, fps_dropped = 0;
     double fps_t = t_start;
     PlayState prev_state = PLAY_RUNNING;
     int shots = 0, step_errors = 0;
+    /* Each pass of the loop is one simulation tick (input, then one 1/60 s
+     * step); a frame is drawn after the last tick that is due (tick.h), so
+     * a slow frame is followed by more ticks, not by slow motion. */
+    TickClock clk;
+    tick_clock_init(&clk, TICK_MS, MAX_TICKS);
+    int ticks_left = 0;
     while (!quit) {
-        double frame_t0 = now_ms();
+        if (ticks_left == 0) {
+            long dropped = clk.dropped;
+            ticks_left = tick_clock_due(&clk, now_ms());
+            app->stat_dropped += clk.dropped - dropped;
+            if (ticks_left == 0) {
+                double wait = tick_clock_wait(&clk, now_ms());
+                SDL_Delay(wait >= 1 ? (Uint32)wait : 1);
+                continue;
+            }
+        }
+        app->stat_ticks++;
         app->moved = 0;
         if (injecting && !app->in_menu && app->have_play && !app->paused)
             inject_frame(&inj, app->play.frame);
@@ -959,16 +1058,11 @@ static int run_window(App *app)
             default: break;
             }
         }
-        double sim0 = 0;
         if (app->sound_note > 0)
             app->sound_note--;
         if (app->in_end || app->in_menu)
             sound_quiet_loops(app);
-        if (app->in_end) {
-            double d0 = now_ms();
-            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
-            app->sum_draw += now_ms() - d0;
-        } else if (!app->in_menu && app->have_play) {
+        if (!app->in_end && !app->in_menu && app->have_play) {
             Play *p = &app->play;
             if (!app->paused) {
                 if (replaying) {
@@ -987,10 +1081,10 @@ static int run_window(App *app)
                         fprintf(stderr, "taicro: frame %d: %s\n", p->frame, p->error);
                     p->frame++;
                 }
+                app->stat_steps++;
                 app->sum_step += p->step_ms;
                 app->sum_logic += p->logic_ms;
                 app->sum_substeps += p->substeps;
-                sim0 = p->step_ms + p->logic_ms;
                 if (p->stats.particle_count > app->max_particles)
                     app->max_particles = p->stats.particle_count;
                 if (p->state != prev_state) {
@@ -1002,51 +1096,47 @@ static int run_window(App *app)
             } else {
                 sound_quiet_loops(app);
             }
+        }
+        frames++; /* --frames counts ticks */
+        if (o->frames > 0 && frames >= o->frames)
+            quit = 1;
+        if (injecting && app->have_play && app->play.state != PLAY_RUNNING && app->play.frame - app->play.end_frame > 60)
+            quit = 1;
+        if (--ticks_left > 0 && !quit)
+            continue; /* behind: the next tick before drawing */
+        double d0 = now_ms();
+        if (app->in_end) {
+            render_end(&app->rend, app->levels, app->nlevels, &app->prog);
+        } else if (!app->in_menu && app->have_play) {
             HudInfo h;
             fill_hud(app, &h, (float)fps);
-            double d0 = now_ms();
-            render_game(&app->rend, p, &h);
-            app->sum_draw += now_ms() - d0;
+            render_game(&app->rend, &app->play, &h);
         } else {
-            double d0 = now_ms();
             if (app->note[0] && now_ms() > app->note_until)
                 app->note[0] = '\0';
             render_menu(&app->rend, app->levels, app->nlevels, &app->prog, playable(app), app->sel, app->hover,
                         app->note);
-            app->sum_draw += now_ms() - d0;
         }
-        (void)sim0;
-        double u0 = now_ms();
-        SDL_UpdateTexture(tex, NULL, app->rend.c.px, WIN_W * 4);
-        SDL_RenderClear(ren);
-        SDL_RenderCopy(ren, tex, NULL, NULL);
-        double u1 = now_ms();
-        app->sum_draw += u1 - u0;
-        SDL_RenderPresent(ren);
+        app->sum_draw += now_ms() - d0;
+        present_frame(app, &scr);
         app->stat_frames++;
-        frames++;
         fps_frames++;
         double t = now_ms();
         if (t - fps_t >= 500) {
             fps = 1000.0 * fps_frames / (t - fps_t);
+            long run = clk.ticks - fps_ticks, lost = clk.dropped - fps_dropped;
+            app->sim_speed = run + lost > 0 ? (float)run / (float)(run + lost) : 1.0f;
             fps_frames = 0;
+            fps_ticks = clk.ticks;
+            fps_dropped = clk.dropped;
             fps_t = t;
         }
         if (o->stats && t - t_report >= 2000) {
             print_stats(app, t - t_report, "stats: ");
             app->sum_step = app->sum_logic = app->sum_draw = app->sum_present = 0;
-            app->stat_frames = app->sum_substeps = 0;
+            app->stat_frames = app->sum_substeps = app->stat_steps = app->stat_ticks = app->stat_dropped = 0;
             t_report = t;
         }
-        if (o->frames > 0 && frames >= o->frames)
-            quit = 1;
-        if (injecting && app->have_play && app->play.state != PLAY_RUNNING && app->play.frame - app->play.end_frame > 60)
-            quit = 1;
-        /* pace to 60 frames per second when vsync does not */
-        double spent = now_ms() - frame_t0;
-        app->sum_present += now_ms() - u1;
-        if (spent < 1000.0 / 60.0 - 1.0)
-            SDL_Delay((Uint32)(1000.0 / 60.0 - spent));
     }
     if (o->stats)
         print_stats(app, now_ms() - t_report, "stats: ");
@@ -1064,9 +1154,7 @@ static int run_window(App *app)
     script_free(&script);
     script_recorder_close(&app->rec);
     audio_close(&app->audio);
-    SDL_DestroyTexture(tex);
-    SDL_DestroyRenderer(ren);
-    SDL_DestroyWindow(win);
+    close_screen(&scr);
     SDL_Quit();
     return rc;
 }

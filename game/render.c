@@ -731,6 +731,10 @@ static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
         canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 18, 1, RGB(150, 200, 255), buf);
         snprintf(buf, sizeof buf, "pipe %d/%d  frame %d", p->collected, p->lvl->goal, p->frame);
         canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 30, 1, RGB(220, 220, 230), buf);
+        if (h->sim_speed > 0 && h->sim_speed < 0.995f) {
+            snprintf(buf, sizeof buf, "BEHIND: simulation at %.0f%% of real time", 100.0f * h->sim_speed);
+            canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 42, 1, RGB(255, 120, 100), buf);
+        }
     }
 }
 

@@ -30,7 +30,8 @@ typedef enum { BTN_NONE = 0, BTN_NEXT, BTN_RETRY, BTN_MENU, BTN_FINISH } ResultB
 typedef struct HudInfo {
     int level_number, level_count; /* 1-based number of this level, levels in all */
     int debug;                     /* show fps, particles and substeps (F3) */
-    float fps;
+    float fps;                     /* frames drawn per second */
+    float sim_speed;               /* simulated time per real time (1: the simulation keeps up) */
     int paused;
     int cursor;                    /* draw the brush at (cursor_x, cursor_y), level cells */
     float cursor_x, cursor_y;

@@ -19,6 +19,7 @@
 #include "script.h"
 #include "sfx.h"
 #include "canvas.h"
+#include "tick.h"
 
 static int failures = 0, checks = 0;
 
@@ -836,6 +837,43 @@ static void test_colors(void)
     CHECK(color_scale(RGB(200, 100, 50), 384) == RGB(255, 150, 75), "brightening clamps at 255");
 }
 
+/* ---- the game loop's clock (tick.h) ---------------------------------------------------- */
+
+static void test_tick_clock(void)
+{
+    TickClock c;
+    const double T = 1000.0 / 60.0;
+    tick_clock_init(&c, T, 4);
+    CHECK(tick_clock_due(&c, 1000.0) == 1, "the first call starts with a tick");
+    CHECK(tick_clock_due(&c, 1000.0 + 0.5 * T) == 0, "half a tick later nothing is due");
+    double w = tick_clock_wait(&c, 1000.0 + 0.5 * T);
+    CHECK(w > 0.49 * T && w < 0.51 * T, "the next tick is half a tick away (%.3f ms)", w);
+    CHECK(tick_clock_due(&c, 1000.0 + 1.0 * T) == 1, "one tick is due after one tick of time");
+    /* drawing took 2.5 ticks: the loop runs 2 ticks before the next frame, and the half carries over */
+    CHECK(tick_clock_due(&c, 1000.0 + 3.5 * T) == 2, "two ticks due after two and a half");
+    CHECK(tick_clock_due(&c, 1000.0 + 4.0 * T) == 1, "the carried half tick and half a tick make one");
+    CHECK(c.dropped == 0, "nothing dropped while catching up within the cap (%ld)", c.dropped);
+    /* a second of nothing (the simulation cannot keep up): at most 4 ticks, the rest dropped */
+    long before = c.ticks;
+    int n = tick_clock_due(&c, 1000.0 + 64.0 * T + 0.25 * T);
+    CHECK(n == 4, "catching up is capped at 4 ticks per frame (got %d)", n);
+    CHECK(c.dropped == 56, "the other 56 ticks are dropped (got %ld)", c.dropped);
+    CHECK(c.ticks - before == 4, "ticks handed out count what runs (%ld)", c.ticks - before);
+    w = tick_clock_wait(&c, 1000.0 + 64.25 * T);
+    CHECK(w > 0.74 * T && w < 0.76 * T, "less than a tick is kept after dropping (%.3f ms to wait)", w);
+    /* a thousand frames of real time, drawn every 10 ms: 60 ticks a second, never more than 1 at once */
+    tick_clock_init(&c, T, 4);
+    int most = 0;
+    for (int k = 0; k <= 6000; k++) {
+        int d = tick_clock_due(&c, 10.0 * k);
+        most = d > most ? d : most;
+    }
+    CHECK(c.ticks >= 3600 && c.ticks <= 3601, "60 ticks per second of real time (%ld in 60 s)", c.ticks);
+    CHECK(most == 1 && c.dropped == 0, "a fast loop runs one tick at a time (most %d, dropped %ld)", most, c.dropped);
+    /* the clock going backwards (it should not) asks for nothing */
+    CHECK(tick_clock_due(&c, 5.0) == 0, "time going back asks for no ticks");
+}
+
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -853,6 +891,7 @@ int main(int argc, char **argv)
     test_progress(tmpdir);
     test_sounds();
     test_colors();
+    test_tick_clock();
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];
