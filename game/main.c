@@ -80,6 +80,8 @@ typedef struct App {
     long stat_steps;        /* simulation steps in the sums (each one tick) */
     long stat_ticks, stat_dropped; /* window: ticks simulated and dropped since the last report */
     float sim_speed;        /* window: simulated time per real time, last half second */
+    int picking;            /* no --threads: the thread count is measured and picked (tick.h) */
+    ThreadPicker pick;
     int max_particles;
 } App;
 
@@ -324,6 +326,17 @@ static int start_level(App *app, int index)
     return 0;
 }
 
+/* One simulation tick of the level, at the thread count the picker chose. */
+static int play_tick(App *app)
+{
+    if (app->picking)
+        omp_set_num_threads(thread_picker_threads(&app->pick));
+    int rc = play_step(&app->play);
+    if (app->picking && rc == 0)
+        thread_picker_tick(&app->pick, app->play.step_ms, app->play.substeps);
+    return rc;
+}
+
 static void dig_cb(void *user, float x0, float y0, float x1, float y1)
 {
     play_dig((Play *)user, x0, y0, x1, y1);
@@ -336,6 +349,7 @@ static void fill_hud(const App *app, HudInfo *h, float fps)
     h->level_count = app->nlevels;
     h->fps = fps;
     h->sim_speed = app->sim_speed;
+    h->threads = app->picking ? thread_picker_threads(&app->pick) : omp_get_max_threads();
     h->paused = app->paused;
     h->cursor = app->mouse_in;
     h->cursor_x = app->mx;
@@ -465,6 +479,9 @@ static void print_stats(App *app, double wall_ms, const char *prefix)
     if (app->have_play)
         printf(" | J %.3f..%.3f", app->play.stats.min_j, app->play.stats.max_j);
     printf("\n");
+    if (app->picking)
+        printf("%sthreads picked by measurement: %d now, %ld trials, %ld switches\n", prefix,
+               thread_picker_threads(&app->pick), app->pick.trials, app->pick.switches);
     if (app->opt.headless) {
         /* not paced: whether the simulation alone could keep real time */
         printf("%ssimulation %.2f ms per 1/60 s tick: %s\n", prefix, sim,
@@ -603,7 +620,7 @@ static int run_headless(App *app)
             app->mx = bx;
             app->my = by;
         }
-        if (play_step(p) != 0) {
+        if (play_tick(app) != 0) {
             fprintf(stderr, "taicro: %s\n", p->error);
             script_free(&script);
             return 2;
@@ -1074,7 +1091,7 @@ static int run_window(App *app)
                 } else if (app->mouse_down && !app->moved && digging_allowed(app)) {
                     play_dig(p, app->mx, app->my, app->mx, app->my); /* holding still keeps digging */
                 }
-                if (play_step(p) != 0) {
+                if (play_tick(app) != 0) {
                     /* libmpm keeps the state finite when a check fails: report it
                      * and play on rather than throw the player out */
                     if (step_errors++ < 5)
@@ -1304,6 +1321,10 @@ int main(int argc, char **argv)
     if (o->threads > 0) {
         play_set_threads(o->threads);
         omp_set_num_threads(o->threads); /* the renderer's parallel loops */
+    } else if (omp_get_max_threads() > 1) {
+        /* the world follows omp_set_num_threads step by step (its threads are 0) */
+        app.picking = 1;
+        thread_picker_init(&app.pick, omp_get_max_threads());
     }
     if (render_init(&app.rend) != 0) {
         fprintf(stderr, "taicro: out of memory\n");

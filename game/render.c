@@ -725,7 +725,7 @@ static void draw_hud(Renderer *r, const Play *p, const HudInfo *h)
     }
     if (h->debug) {
         /* F3: the numbers behind the picture */
-        snprintf(buf, sizeof buf, "%3.0f fps  %d substeps", h->fps, p->substeps);
+        snprintf(buf, sizeof buf, "%3.0f fps  %d substeps  %d threads", h->fps, p->substeps, h->threads);
         canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 6, 1, RGB(180, 230, 180), buf);
         snprintf(buf, sizeof buf, "particles %d  water %d", p->stats.particle_count, p->water_left);
         canvas_text_shadow(c, WIN_W - 8 - canvas_text_width(buf, 1), HUD_H + 18, 1, RGB(150, 200, 255), buf);

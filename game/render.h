@@ -32,6 +32,7 @@ typedef struct HudInfo {
     int debug;                     /* show fps, particles and substeps (F3) */
     float fps;                     /* frames drawn per second */
     float sim_speed;               /* simulated time per real time (1: the simulation keeps up) */
+    int threads;                   /* OpenMP threads in use */
     int paused;
     int cursor;                    /* draw the brush at (cursor_x, cursor_y), level cells */
     float cursor_x, cursor_y;

@@ -874,6 +874,42 @@ static void test_tick_clock(void)
     CHECK(tick_clock_due(&c, 5.0) == 0, "time going back asks for no ticks");
 }
 
+static int picker_run(ThreadPicker *t, int ticks, double cost1, double cost2)
+{
+    for (int k = 0; k < ticks; k++) {
+        int n = thread_picker_threads(t);
+        thread_picker_tick(t, 6 * (n == 1 ? cost1 : cost2), 6);
+    }
+    return t->cur;
+}
+
+static void test_thread_picker(void)
+{
+    ThreadPicker t;
+    thread_picker_init(&t, 2);
+    CHECK(thread_picker_threads(&t) == 2, "it starts with every thread");
+    /* two threads cost twice what one does (another process holds a core) */
+    CHECK(picker_run(&t, PICK_FIRST + PICK_TRIAL + 1, 1.0, 2.0) == 1, "one thread is picked after the first trial");
+    CHECK(t.trials == 1 && t.switches == 1, "one trial, one switch (%ld, %ld)", t.trials, t.switches);
+    /* the core is free again: two threads become cheaper, and the next trial finds it */
+    CHECK(picker_run(&t, PICK_PERIOD + PICK_TRIAL + 1, 1.0, 0.6) == 2, "two threads again once cheaper");
+    /* equal costs: no switching back and forth */
+    long sw = t.switches;
+    picker_run(&t, 10 * PICK_PERIOD, 1.0, 1.0);
+    CHECK(t.switches == sw && t.cur == 2, "equal costs switch nothing (%ld switches)", t.switches - sw);
+    CHECK(t.trials >= 10, "trials keep coming (%ld)", t.trials);
+    /* a trial's count runs only for the trial */
+    int at1 = 0;
+    for (int k = 0; k < PICK_PERIOD + PICK_TRIAL; k++) {
+        at1 += thread_picker_threads(&t) == 1;
+        thread_picker_tick(&t, 6.0, 6);
+    }
+    CHECK(at1 == PICK_TRIAL, "a trial runs %d ticks at the other count (ran %d)", PICK_TRIAL, at1);
+    /* one thread available: nothing to pick */
+    thread_picker_init(&t, 1);
+    CHECK(picker_run(&t, 1000, 1.0, 0.1) == 1 && t.trials == 0, "with one thread there are no trials");
+}
+
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -892,6 +928,7 @@ int main(int argc, char **argv)
     test_sounds();
     test_colors();
     test_tick_clock();
+    test_thread_picker();
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];

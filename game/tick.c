@@ -49,3 +49,57 @@ void tick_clock_resync(TickClock *c, double now)
     c->last = now;
     c->owed = 0;
 }
+
+void thread_picker_init(ThreadPicker *t, int max)
+{
+    t->max = max > 1 ? max : 1;
+    t->cur = t->max;
+    t->trial = 0;
+    t->since = PICK_PERIOD - PICK_FIRST; /* the first trial comes early */
+    t->keep = 0;
+    t->kept = 0;
+    t->tried = 0;
+    t->tries = 0;
+    t->trials = t->switches = 0;
+}
+
+int thread_picker_threads(const ThreadPicker *t)
+{
+    if (t->trial > 0)
+        return t->cur == 1 ? t->max : 1;
+    return t->cur;
+}
+
+void thread_picker_tick(ThreadPicker *t, double ms, int substeps)
+{
+    if (t->max < 2 || substeps <= 0)
+        return;
+    double cost = ms / substeps;
+    if (t->trial > 0) {
+        if (t->trial <= PICK_TRIAL - PICK_WARM) {
+            t->tried += cost;
+            t->tries++;
+        }
+        if (--t->trial == 0) {
+            /* the other count wins if it was clearly cheaper than the
+             * running mean of the current one */
+            if (t->tries > 0 && t->kept > 0 && t->tried / t->tries < 0.9 * t->keep) {
+                t->cur = t->cur == 1 ? t->max : 1;
+                t->keep = t->tried / t->tries;
+                t->kept = t->tries;
+                t->switches++;
+            }
+            t->since = 0;
+        }
+        return;
+    }
+    /* a running mean over about the last 30 ticks */
+    t->kept++;
+    t->keep += (cost - t->keep) / (t->kept < 30 ? t->kept : 30);
+    if (++t->since >= PICK_PERIOD) {
+        t->trial = PICK_TRIAL;
+        t->tried = 0;
+        t->tries = 0;
+        t->trials++;
+    }
+}
