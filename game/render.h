@@ -30,7 +30,9 @@ typedef enum { BTN_NONE = 0, BTN_NEXT, BTN_RETRY, BTN_MENU, BTN_FINISH } ResultB
 typedef struct HudInfo {
     int level_number, level_count; /* 1-based number of this level, levels in all */
     int debug;                     /* show fps, particles and substeps (F3) */
-    float fps;
+    float fps;                     /* frames drawn per second */
+    float sim_speed;               /* simulated time per real time (1: the simulation keeps up) */
+    int threads;                   /* OpenMP threads in use */
     int paused;
     int cursor;                    /* draw the brush at (cursor_x, cursor_y), level cells */
     float cursor_x, cursor_y;
@@ -46,10 +48,12 @@ typedef struct HudInfo {
 typedef struct Renderer {
     Canvas c;                      /* the frame, WIN_W x WIN_H */
     uint32_t *terrain;             /* FIELD_W x FIELD_H cached background + terrain */
+    uint32_t *deep;                /* the terrain under deep water (draw_field) */
     uint8_t *open;                 /* FIELD_W x FIELD_H: 1 where fluids and sand may be drawn */
     uint32_t *tex_rock, *tex_dirt, *tex_bg, *tex_sand, *tex_pipe;
     float *fw, *fp, *fs, *fj;      /* smoothed fluid / sand / jelly fields */
-    uint8_t *near;                 /* SIM_W x SIM_H: something to draw near this cell */
+    float *ftmp;                   /* 8 SIM_W x SIM_H: scratch of the fields (fluid_fields) */
+    uint8_t *cls;                  /* SIM_W x SIM_H: what a cell's pixels show (draw_field) */
     unsigned terrain_version;
     const Play *terrain_for;
     int anim;                      /* frame counter for small animations */

@@ -18,6 +18,8 @@
 #include "progress.h"
 #include "script.h"
 #include "sfx.h"
+#include "canvas.h"
+#include "tick.h"
 
 static int failures = 0, checks = 0;
 
@@ -847,6 +849,113 @@ static void test_sounds(void)
     sfx_bank_free(&b);
 }
 
+/* ---- colour arithmetic (canvas.h) ------------------------------------------------------ */
+
+/* color_mix and color_scale work on two channels per multiply; they must give
+ * what the same arithmetic gives one channel at a time. */
+static void test_colors(void)
+{
+    uint32_t rng = 12345u;
+    int bad_mix = 0, bad_scale = 0;
+    for (int n = 0; n < 200000; n++) {
+        rng = rng * 1664525u + 1013904223u;
+        uint32_t a = rng;
+        rng = rng * 1664525u + 1013904223u;
+        uint32_t b = rng;
+        rng = rng * 1664525u + 1013904223u;
+        int t = (int)(rng >> 8) % 257, s = (int)(rng >> 20) % 400;
+        if (n < 4) /* the extremes */
+            a = n & 1 ? 0xFFFFFFFFu : 0, b = n & 2 ? 0xFFFFFFFFu : 0, t = n & 1 ? 256 : 0, s = n & 2 ? 256 : 399;
+        uint32_t want = 0xFF000000u;
+        for (int sh = 0; sh <= 16; sh += 8)
+            want |= ((((a >> sh) & 255) * (uint32_t)(256 - t) + ((b >> sh) & 255) * (uint32_t)t) >> 8) << sh;
+        bad_mix += color_mix(a, b, t) != want;
+        want = 0xFF000000u;
+        for (int sh = 0; sh <= 16; sh += 8) {
+            uint32_t c = ((a >> sh) & 255) * (uint32_t)s >> 8;
+            want |= (c > 255 ? 255 : c) << sh;
+        }
+        bad_scale += color_scale(a, s) != want;
+    }
+    CHECK(bad_mix == 0, "color_mix differs from the per-channel mix for %d of 200000 inputs", bad_mix);
+    CHECK(bad_scale == 0, "color_scale differs from the per-channel scale for %d of 200000 inputs", bad_scale);
+    CHECK(color_mix(RGB(10, 20, 30), RGB(210, 220, 230), 128) == RGB(110, 120, 130), "a half-way mix");
+    CHECK(color_scale(RGB(200, 100, 50), 384) == RGB(255, 150, 75), "brightening clamps at 255");
+}
+
+/* ---- the game loop's clock (tick.h) ---------------------------------------------------- */
+
+static void test_tick_clock(void)
+{
+    TickClock c;
+    const double T = 1000.0 / 60.0;
+    tick_clock_init(&c, T, 4);
+    CHECK(tick_clock_due(&c, 1000.0) == 1, "the first call starts with a tick");
+    CHECK(tick_clock_due(&c, 1000.0 + 0.5 * T) == 0, "half a tick later nothing is due");
+    double w = tick_clock_wait(&c, 1000.0 + 0.5 * T);
+    CHECK(w > 0.49 * T && w < 0.51 * T, "the next tick is half a tick away (%.3f ms)", w);
+    CHECK(tick_clock_due(&c, 1000.0 + 1.0 * T) == 1, "one tick is due after one tick of time");
+    /* drawing took 2.5 ticks: the loop runs 2 ticks before the next frame, and the half carries over */
+    CHECK(tick_clock_due(&c, 1000.0 + 3.5 * T) == 2, "two ticks due after two and a half");
+    CHECK(tick_clock_due(&c, 1000.0 + 4.0 * T) == 1, "the carried half tick and half a tick make one");
+    CHECK(c.dropped == 0, "nothing dropped while catching up within the cap (%ld)", c.dropped);
+    /* a second of nothing (the simulation cannot keep up): at most 4 ticks, the rest dropped */
+    long before = c.ticks;
+    int n = tick_clock_due(&c, 1000.0 + 64.0 * T + 0.25 * T);
+    CHECK(n == 4, "catching up is capped at 4 ticks per frame (got %d)", n);
+    CHECK(c.dropped == 56, "the other 56 ticks are dropped (got %ld)", c.dropped);
+    CHECK(c.ticks - before == 4, "ticks handed out count what runs (%ld)", c.ticks - before);
+    w = tick_clock_wait(&c, 1000.0 + 64.25 * T);
+    CHECK(w > 0.74 * T && w < 0.76 * T, "less than a tick is kept after dropping (%.3f ms to wait)", w);
+    /* a thousand frames of real time, drawn every 10 ms: 60 ticks a second, never more than 1 at once */
+    tick_clock_init(&c, T, 4);
+    int most = 0;
+    for (int k = 0; k <= 6000; k++) {
+        int d = tick_clock_due(&c, 10.0 * k);
+        most = d > most ? d : most;
+    }
+    CHECK(c.ticks >= 3600 && c.ticks <= 3601, "60 ticks per second of real time (%ld in 60 s)", c.ticks);
+    CHECK(most == 1 && c.dropped == 0, "a fast loop runs one tick at a time (most %d, dropped %ld)", most, c.dropped);
+    /* the clock going backwards (it should not) asks for nothing */
+    CHECK(tick_clock_due(&c, 5.0) == 0, "time going back asks for no ticks");
+}
+
+static int picker_run(ThreadPicker *t, int ticks, double cost1, double cost2)
+{
+    for (int k = 0; k < ticks; k++) {
+        int n = thread_picker_threads(t);
+        thread_picker_tick(t, 6 * (n == 1 ? cost1 : cost2), 6);
+    }
+    return t->cur;
+}
+
+static void test_thread_picker(void)
+{
+    ThreadPicker t;
+    thread_picker_init(&t, 2);
+    CHECK(thread_picker_threads(&t) == 2, "it starts with every thread");
+    /* two threads cost twice what one does (another process holds a core) */
+    CHECK(picker_run(&t, PICK_FIRST + PICK_TRIAL + 1, 1.0, 2.0) == 1, "one thread is picked after the first trial");
+    CHECK(t.trials == 1 && t.switches == 1, "one trial, one switch (%ld, %ld)", t.trials, t.switches);
+    /* the core is free again: two threads become cheaper, and the next trial finds it */
+    CHECK(picker_run(&t, PICK_PERIOD + PICK_TRIAL + 1, 1.0, 0.6) == 2, "two threads again once cheaper");
+    /* equal costs: no switching back and forth */
+    long sw = t.switches;
+    picker_run(&t, 10 * PICK_PERIOD, 1.0, 1.0);
+    CHECK(t.switches == sw && t.cur == 2, "equal costs switch nothing (%ld switches)", t.switches - sw);
+    CHECK(t.trials >= 10, "trials keep coming (%ld)", t.trials);
+    /* a trial's count runs only for the trial */
+    int at1 = 0;
+    for (int k = 0; k < PICK_PERIOD + PICK_TRIAL; k++) {
+        at1 += thread_picker_threads(&t) == 1;
+        thread_picker_tick(&t, 6.0, 6);
+    }
+    CHECK(at1 == PICK_TRIAL, "a trial runs %d ticks at the other count (ran %d)", PICK_TRIAL, at1);
+    /* one thread available: nothing to pick */
+    thread_picker_init(&t, 1);
+    CHECK(picker_run(&t, 1000, 1.0, 0.1) == 1 && t.trials == 0, "with one thread there are no trials");
+}
+
 int main(int argc, char **argv)
 {
     char tmpl[] = "/tmp/taicro-units.XXXXXX";
@@ -863,6 +972,9 @@ int main(int argc, char **argv)
     test_recorder(tmpdir);
     test_progress(tmpdir);
     test_sounds();
+    test_colors();
+    test_tick_clock();
+    test_thread_picker();
     if (argc > 1)
         test_shipped_levels(argv[1]);
     char cmd[600];
