@@ -116,7 +116,7 @@ typedef struct Dig {
 static Dig dig(int sleep, int threads) {
     mpmWorld *w = world(96, 48, 9.81f, sleep, threads);
     ck_assert_int_gt(mpm_particles_fill_rect(w, MPM_SAND, 0.1f, 0.02f, 1.0f, 0.14f, 4, 0.0f, 0.0f, 7), 0);
-    frames(w, 240);
+    frames(w, 300); /* 5 s: the pile has settled and most of it sleeps */
     Dig d;
     d.count = mpm_particles_count(w, MPM_MASK_ALL);
     d.asleep_before = sleeping(w);
